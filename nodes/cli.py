@@ -1,0 +1,107 @@
+"""``spacecraft-sim``: run scenarios headless, start single nodes, check bags.
+
+    spacecraft-sim run SCENARIO [--bag DIR] [--duration SECONDS] [--layout single|multi]
+    spacecraft-sim graph SCENARIO            # the nodes and ROS parameters a launch file would use
+    spacecraft-sim node NAME [--ros-args ...] # one node alone (environment, plant, recorder, torque_*)
+    spacecraft-sim bag check DIR [--recover]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import sys
+from pathlib import Path
+
+NODE_MODULES = {
+    "environment": "environment",
+    "plant": "plant",
+    "recorder": "recorder",
+    "torque_residual_magnetic": "torque_residual_magnetic",
+    "torque_eddy_current": "torque_eddy_current",
+    "torque_gravity_gradient": "torque_gravity_gradient",
+}
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="spacecraft-sim", description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scenario's node graph headless and record a bag")
+    run.add_argument("scenario", help="scenario YAML file (e.g. scenarios/arrs.yaml)")
+    run.add_argument("--bag", help="bag folder to write (default runs/<name>-<time>); must not exist")
+    run.add_argument("--duration", type=float, help="simulated seconds (overrides the scenario)")
+    run.add_argument("--layout", choices=("single", "multi"), default="single",
+                     help="single: all nodes in one process (default); multi: one process per node")
+    run.add_argument("--no-bag", action="store_true", help="run without recording")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--domain-id", type=int, help="preferred ROS domain id (a free one is taken otherwise)")
+    g = sub.add_parser("graph", help="print the nodes and their ROS parameters for a scenario")
+    g.add_argument("scenario")
+    n = sub.add_parser("node", help="run one node alone, e.g. to replace it by hand")
+    n.add_argument("name", choices=sorted(NODE_MODULES))
+    n.add_argument("ros_args", nargs=argparse.REMAINDER, help="--ros-args -p key:=value ...")
+    b = sub.add_parser("bag", help="bag tools")
+    bsub = b.add_subparsers(dest="bag_command", required=True)
+    c = bsub.add_parser("check", help="verify a bag; --recover finishes an unfinished file")
+    c.add_argument("path")
+    c.add_argument("--recover", action="store_true")
+    return ap
+
+
+def _load(path: str, duration: float | None = None):  # type: ignore[no-untyped-def]
+    from spacecraft_sim.scenario import ScenarioError, load
+
+    try:
+        scenario = load(path)
+        if duration is not None:
+            scenario = scenario.with_overrides(duration=f"{duration} s")
+    except ScenarioError as exc:
+        print(f"error: scenario {path}: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+    return scenario
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    if args.command == "run":
+        scenario = _load(args.scenario, args.duration)
+        from .runner import run
+
+        bag = None
+        if not args.no_bag:
+            stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+            bag = args.bag or str(Path("runs") / f"{scenario.name}-{stamp}")
+            Path(bag).parent.mkdir(parents=True, exist_ok=True)
+        try:
+            result = run(scenario, bag, layout=args.layout, progress=not args.no_progress, domain_id=args.domain_id)
+        except FileExistsError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        print(result.summary())
+        return result.exit_code
+    if args.command == "graph":
+        import yaml
+
+        from .graph import graph
+
+        scenario = _load(args.scenario)
+        for spec in graph(scenario, "BAG"):
+            print(f"# spacecraft-sim node {spec.name} --ros-args --params-file {spec.name}.yaml")
+            print(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}, sort_keys=False))
+        return 0
+    if args.command == "node":
+        import importlib
+
+        module = importlib.import_module(f"spacecraft_sim_nodes.{NODE_MODULES[args.name]}")
+        return int(module.main([sys.argv[0], *args.ros_args]))
+    if args.command == "bag":
+        from spacecraft_sim.bag.check import check_bag, recover_bag
+
+        report = recover_bag(args.path) if args.recover else check_bag(args.path)
+        print(report)
+        return 0 if report.ok else 1
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

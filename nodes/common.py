@@ -1,0 +1,137 @@
+"""What every node shares: QoS, stamps, message conversions, the lock-step input buffer."""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+
+DEPTH = 200
+"""History depth of every data topic.  The plant runs at most ``RECORDER_WINDOW`` steps ahead of
+the recorder, so a reliable writer never has to overwrite a sample a reader has not acknowledged."""
+RECORDER_WINDOW = 50
+
+DATA_QOS = QoSProfile(
+    history=QoSHistoryPolicy.KEEP_LAST,
+    depth=DEPTH,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
+"""Reliable, transient-local, depth 200: a subscriber that matches late (start-up, a node started
+by hand) still receives the samples it missed; nothing is dropped while the lock-step holds."""
+
+QOS_DICT = {
+    "history": "keep_last",
+    "depth": DEPTH,
+    "reliability": "reliable",
+    "durability": "transient_local",
+}
+
+
+def stamp_ns(stamp: Any) -> int:
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def set_stamp(stamp: Any, t_ns: int) -> None:
+    stamp.sec, stamp.nanosec = divmod(int(t_ns), 1_000_000_000)
+
+
+def vec(v: Any) -> np.ndarray:
+    return np.array((v.x, v.y, v.z))
+
+
+def set_vec(target: Any, values: Iterable[float]) -> None:
+    target.x, target.y, target.z = (float(a) for a in values)
+
+
+def quat_from_msg(q: Any) -> np.ndarray:
+    """ROS orders x, y, z, w; the physics uses w, x, y, z."""
+    return np.array((q.w, q.x, q.y, q.z))
+
+
+def set_quat(target: Any, q: Iterable[float]) -> None:
+    w, x, y, z = (float(a) for a in q)
+    target.w, target.x, target.y, target.z = w, x, y, z
+
+
+def message_class(type_name: str) -> type:
+    """``"geometry_msgs/msg/WrenchStamped"`` -> the Python message class."""
+    pkg, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
+
+
+class SimNode(Node):
+    """A node of the graph: parameters declared with defaults, no parameter services or rosout
+    (fewer DDS entities to discover), overridable by ``--ros-args -p`` or a params file."""
+
+    def __init__(self, name: str, defaults: dict[str, Any], **kwargs: Any):
+        overrides = kwargs.pop("parameter_overrides", None) or []
+        super().__init__(
+            name,
+            start_parameter_services=False,
+            enable_rosout=False,
+            parameter_overrides=overrides,
+            **kwargs,
+        )
+        for key, value in defaults.items():
+            self.declare_parameter(key, value)
+        self.failure: str | None = None
+        self.finished = False
+
+    def param(self, key: str) -> Any:
+        value = self.get_parameter(key).value
+        if isinstance(value, (list, tuple)) or (hasattr(value, "__len__") and not isinstance(value, str)):
+            return list(value)
+        return value
+
+    def fail(self, message: str) -> None:
+        """Record a fatal problem; the runner (or this node's main) stops the run with it."""
+        if self.failure is None:
+            self.failure = message
+            self.get_logger().error(message)
+
+
+def overrides(params: dict[str, Any]) -> list[Parameter]:
+    return [Parameter(k, value=v) for k, v in params.items()]
+
+
+class StampedInputs:
+    """Buffers the latest messages of several topics by stamp and hands out complete sets.
+
+    ``add(topic, t_ns, msg)`` stores; ``complete()`` yields ``(t_ns, {topic: msg})`` for every stamp
+    at which all topics have arrived, oldest first, and forgets older stamps.  Deterministic: the
+    output depends on the stamps only, never on the arrival order.
+    """
+
+    def __init__(self, topics: Iterable[str]):
+        self.topics = tuple(topics)
+        self._by_stamp: dict[int, dict[str, Any]] = {}
+        self._done = -1
+
+    def add(self, topic: str, t_ns: int, msg: Any) -> None:
+        if t_ns <= self._done:
+            return  # a replayed (transient-local) sample of a stamp already handled
+        self._by_stamp.setdefault(t_ns, {})[topic] = msg
+
+    def complete(self) -> list[tuple[int, dict[str, Any]]]:
+        ready = sorted(t for t, d in self._by_stamp.items() if len(d) == len(self.topics))
+        out = []
+        for t in ready:
+            out.append((t, self._by_stamp.pop(t)))
+            self._done = max(self._done, t)
+        if ready:
+            for t in [t for t in self._by_stamp if t <= self._done]:
+                del self._by_stamp[t]
+        return out
+
+    def missing(self) -> list[str]:
+        """Topics not yet seen for the oldest pending stamp."""
+        if not self._by_stamp:
+            return list(self.topics)
+        oldest = self._by_stamp[min(self._by_stamp)]
+        return [t for t in self.topics if t not in oldest]

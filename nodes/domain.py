@@ -1,0 +1,50 @@
+"""DDS isolation: every run takes a ROS domain of its own and discovers on localhost only.
+
+Domain ids are handed out through lock files (``fcntl.flock``) under the temp directory, so two
+runs at once on one machine never share a domain; a lock dies with its process, so a crashed run
+leaves nothing to clean.  Ids 101-232 are used (Fast DDS's port mapping allows up to 232; the low
+ids are left to the user's own graphs).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+from pathlib import Path
+
+FIRST, LAST = 101, 232
+
+
+class DomainLease:
+    def __init__(self, domain_id: int, handle: int):
+        self.domain_id = domain_id
+        self._handle = handle
+
+    def release(self) -> None:
+        if self._handle >= 0:
+            os.close(self._handle)
+            self._handle = -1
+
+    def environment(self) -> dict[str, str]:
+        """Environment variables that put a process in this lease's domain, localhost only."""
+        return {
+            "ROS_DOMAIN_ID": str(self.domain_id),
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+        }
+
+
+def acquire(preferred: int | None = None) -> DomainLease:
+    folder = Path(tempfile.gettempdir()) / "spacecraft_sim-domains"
+    folder.mkdir(exist_ok=True)
+    candidates = [preferred] if preferred is not None else []
+    candidates += [d for d in range(FIRST, LAST + 1) if d != preferred]
+    for d in candidates:
+        fd = os.open(folder / f"{d}.lock", os.O_CREAT | os.O_RDWR, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        return DomainLease(d, fd)
+    raise RuntimeError(f"no free ROS domain id in {FIRST}-{LAST}: too many runs at once")

@@ -1,0 +1,150 @@
+"""Environment node: orbit, Earth's field, sun, shadow and air at each simulated time.
+
+Subscribes ``/clock``; for each clock time publishes the six ``/env/*`` topics stamped with it.
+The environment depends on time only, so the model is sampled in vectorised batches of future
+steps (IGRF costs ~10 ms a call but ~50 us a point in a batch).
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from geometry_msgs.msg import Vector3Stamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, MagneticField
+
+from spacecraft_sim.constants import MU_EARTH, SOLAR_CONSTANT
+from spacecraft_sim.environment import EnvironmentConfig, EnvironmentModel
+from spacecraft_sim.orbit import KeplerElements
+from spacecraft_sim.timescales import parse_epoch
+
+from . import topics
+from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns
+from .main import run_node
+
+DEFAULTS: dict[str, Any] = {
+    "epoch": "2026-03-20T12:00:00Z",
+    "semi_major_axis": 6878137.0,
+    "eccentricity": 0.0,
+    "inclination": 1.6996,
+    "raan": 0.0,
+    "argument_of_perigee": 0.0,
+    "true_anomaly": 0.0,
+    "gravitational_parameter": MU_EARTH,
+    "magnetic_field": "igrf",
+    "shadow": "cylindrical",
+    "atmosphere": "exponential",
+    "corotating_atmosphere": True,
+    "solar_constant": SOLAR_CONSTANT,
+    "solar_pressure_override": -1.0,
+    "step_ns": 100_000_000,
+    "batch": 1000,
+}
+
+
+class EnvironmentNode(SimNode):
+    def __init__(self, **kwargs: Any):
+        super().__init__("environment", DEFAULTS, **kwargs)
+        p = self.param
+        elements = KeplerElements(
+            a=p("semi_major_axis"),
+            e=p("eccentricity"),
+            i=p("inclination"),
+            raan=p("raan"),
+            argp=p("argument_of_perigee"),
+            nu0=p("true_anomaly"),
+        )
+        self.model = EnvironmentModel(
+            EnvironmentConfig(
+                epoch=parse_epoch(p("epoch")),
+                elements=elements,
+                mu=p("gravitational_parameter"),
+                field_model=p("magnetic_field"),
+                shadow=p("shadow"),
+                atmosphere=p("atmosphere"),
+                corotating_atmosphere=p("corotating_atmosphere"),
+                solar_constant=p("solar_constant"),
+            )
+        )
+        self.pressure_override = float(p("solar_pressure_override"))
+        self.step_ns = int(p("step_ns"))
+        self.batch = int(p("batch"))
+        self._cache: dict[int, Any] = {}
+        self.pub = {
+            topics.ORBIT: self.create_publisher(Odometry, topics.ORBIT, DATA_QOS),
+            topics.MAGNETIC_FIELD: self.create_publisher(MagneticField, topics.MAGNETIC_FIELD, DATA_QOS),
+            topics.SUN_DIRECTION: self.create_publisher(Vector3Stamped, topics.SUN_DIRECTION, DATA_QOS),
+            topics.SOLAR_PRESSURE: self.create_publisher(FluidPressure, topics.SOLAR_PRESSURE, DATA_QOS),
+            topics.AIR_VELOCITY: self.create_publisher(Vector3Stamped, topics.AIR_VELOCITY, DATA_QOS),
+            topics.DYNAMIC_PRESSURE: self.create_publisher(
+                FluidPressure, topics.DYNAMIC_PRESSURE, DATA_QOS
+            ),
+        }
+        self._last = -1
+        self.create_subscription(Clock, topics.CLOCK, self.on_clock, DATA_QOS)
+
+    def sample(self, t_ns: int) -> Any:
+        if t_ns not in self._cache:
+            import numpy as np
+
+            times_ns = [t_ns + j * self.step_ns for j in range(self.batch)]
+            s = self.model.sample(np.array(times_ns, dtype=float) * 1e-9)
+            self._cache = {tn: (s, j) for j, tn in enumerate(times_ns)}
+        return self._cache[t_ns]
+
+    def on_clock(self, msg: Clock) -> None:
+        t_ns = stamp_ns(msg.clock)
+        if t_ns <= self._last:
+            return
+        self._last = t_ns
+        s, j = self.sample(t_ns)
+        frame = "eci"
+        orbit = Odometry()
+        set_stamp(orbit.header.stamp, t_ns)
+        orbit.header.frame_id = frame
+        orbit.child_frame_id = frame
+        set_vec(orbit.pose.pose.position, s.r[j])
+        orbit.pose.pose.orientation.w = 1.0
+        set_vec(orbit.twist.twist.linear, s.v[j])
+        field = MagneticField()
+        set_stamp(field.header.stamp, t_ns)
+        field.header.frame_id = frame
+        set_vec(field.magnetic_field, s.b_eci[j])
+        sun = Vector3Stamped()
+        set_stamp(sun.header.stamp, t_ns)
+        sun.header.frame_id = frame
+        set_vec(sun.vector, s.sun_direction[j])
+        solar = FluidPressure()
+        set_stamp(solar.header.stamp, t_ns)
+        solar.header.frame_id = frame
+        pressure = float(s.solar_pressure[j])
+        if self.pressure_override >= 0.0:
+            pressure = self.pressure_override if pressure > 0.0 else 0.0
+        solar.fluid_pressure = pressure
+        air = Vector3Stamped()
+        set_stamp(air.header.stamp, t_ns)
+        air.header.frame_id = frame
+        set_vec(air.vector, s.air_velocity[j])
+        dyn = FluidPressure()
+        set_stamp(dyn.header.stamp, t_ns)
+        dyn.header.frame_id = frame
+        dyn.fluid_pressure = float(s.dynamic_pressure[j])
+        for topic, m in (
+            (topics.ORBIT, orbit),
+            (topics.MAGNETIC_FIELD, field),
+            (topics.SUN_DIRECTION, sun),
+            (topics.SOLAR_PRESSURE, solar),
+            (topics.AIR_VELOCITY, air),
+            (topics.DYNAMIC_PRESSURE, dyn),
+        ):
+            self.pub[topic].publish(m)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(EnvironmentNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,128 @@
+"""The node graph of a scenario: which nodes run, with which ROS parameters (SI).
+
+This is what a launch file would hold.  ``graph(scenario, bag)`` returns one :class:`NodeSpec`
+per node; the runner starts them in one process or one process each, and a user can start any
+of them by hand with the same parameters (``spacecraft-sim graph SCENARIO`` prints them).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from spacecraft_sim.initial import initial_state, orbit_elements
+from spacecraft_sim.scenario import Scenario
+
+from . import topics
+
+TORQUE_NODES = {
+    "residual_magnetic": ("torque_residual_magnetic", "ResidualMagneticNode"),
+    "eddy_current": ("torque_eddy_current", "EddyCurrentNode"),
+    "gravity_gradient": ("torque_gravity_gradient", "GravityGradientNode"),
+}
+"""Torque source -> (module, node class)."""
+
+
+@dataclass
+class NodeSpec:
+    name: str
+    module: str  # spacecraft_sim_nodes.<module>
+    cls: str
+    params: dict[str, Any] = field(default_factory=dict)
+
+    def command(self, python: str, params_file: str) -> list[str]:
+        return [python, "-m", f"spacecraft_sim_nodes.{self.module}", "--ros-args", "--params-file", params_file]
+
+
+def recorded_topics(scenario: Scenario) -> dict[str, str]:
+    """Topic -> type of everything the recorder writes (all lock-stepped: one message per step)."""
+    out = dict(topics.TYPES)
+    for source in scenario.torques:
+        out[topics.torque(source)] = topics.TORQUE_TYPE
+    return out
+
+
+def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
+    el = orbit_elements(scenario.orbit)
+    env = scenario.environment
+    mu = scenario.orbit["gravitational_parameter"]
+    inertia = [float(x) for x in scenario.spacecraft["inertia"].ravel()]
+    q0, omega0 = initial_state(scenario)
+    step_ns, end_ns = scenario.step_ns, scenario.end_ns
+    specs = [
+        NodeSpec(
+            "environment",
+            "environment",
+            "EnvironmentNode",
+            {
+                "epoch": scenario.epoch,
+                "semi_major_axis": el.a,
+                "eccentricity": el.e,
+                "inclination": el.i,
+                "raan": el.raan,
+                "argument_of_perigee": el.argp,
+                "true_anomaly": el.nu0,
+                "gravitational_parameter": mu,
+                "magnetic_field": env["magnetic_field"],
+                "shadow": env["shadow"],
+                "atmosphere": env["atmosphere"],
+                "corotating_atmosphere": env["corotating_atmosphere"],
+                "solar_constant": env["solar_constant"],
+                "solar_pressure_override": -1.0 if env["solar_pressure"] is None else env["solar_pressure"],
+                "step_ns": step_ns,
+            },
+        )
+    ]
+    for source, cfg in scenario.torques.items():
+        module, cls = TORQUE_NODES[source]
+        params: dict[str, Any] = {}
+        if source == "residual_magnetic":
+            params = {"moment": cfg["moment"].tolist(), "dark_change": cfg["dark_change"].tolist()}
+        elif source == "eddy_current":
+            params = {
+                "model": cfg["model"],
+                "k": float(cfg["k"] or 0.0),
+                "p": [float(x) for x in (cfg["p"] if cfg["p"] is not None else [0.0, 0.0, 0.0])],
+            }
+        elif source == "gravity_gradient":
+            params = {"gravitational_parameter": mu, "inertia": inertia}
+        specs.append(NodeSpec(f"torque_{source}", module, cls, params))
+    recording = bag is not None and scenario.recorder["enabled"]
+    specs.append(
+        NodeSpec(
+            "plant",
+            "plant",
+            "PlantNode",
+            {
+                "inertia": inertia,
+                "q0": [float(x) for x in q0],
+                "omega0": [float(x) for x in omega0],
+                "step_ns": step_ns,
+                "substeps": scenario.integration_substeps,
+                "end_ns": end_ns,
+                "torque_sources": sorted(scenario.torques) or [""],
+                "torque_hold": scenario.plant["torque_hold"],
+                "input_timeout": scenario.plant["input_timeout"],
+                "min_clock_subscribers": 1 + int(recording),
+                "min_state_subscribers": len(scenario.torques) + int(recording),
+                "wait_for_recorder": recording,
+            },
+        )
+    )
+    if recording:
+        specs.append(
+            NodeSpec(
+                "recorder",
+                "recorder",
+                "RecorderNode",
+                {
+                    "bag": str(bag),
+                    "topics": [f"{t}:{ty}" for t, ty in recorded_topics(scenario).items()],
+                    "end_ns": end_ns,
+                    "scenario_text": scenario.source_text,
+                    "chunk_size": scenario.recorder["chunk_size"],
+                },
+            )
+        )
+    return specs
+

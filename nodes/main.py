@@ -1,0 +1,80 @@
+"""Running one node (or several) until it finishes, fails, or is told to stop.
+
+Signals: SIGINT and SIGTERM set a flag that the spin loop checks, so a node (the recorder above
+all) closes cleanly and its bag is finished.  Exit codes: 0 finished, 1 failed (the message names
+the cause), 130/143 stopped by SIGINT/SIGTERM.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+_stop_signal: list[int] = []
+
+
+def install_signal_handlers() -> None:
+    def handler(signum: int, _frame: Any) -> None:
+        _stop_signal.append(signum)
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+
+
+def stop_requested() -> int | None:
+    return _stop_signal[0] if _stop_signal else None
+
+
+def spin_until(
+    executor: SingleThreadedExecutor,
+    nodes: Sequence[Any],
+    done: Callable[[], bool],
+    tick: Callable[[], None] | None = None,
+) -> str | None:
+    """Spin until ``done()``; returns a failure message, ``"signal N"``, or None."""
+    while True:
+        for node in nodes:
+            if getattr(node, "failure", None):
+                return f"{node.get_name()}: {node.failure}"
+        if done():
+            return None
+        sig = stop_requested()
+        if sig is not None:
+            return f"signal {sig}"
+        executor.spin_once(timeout_sec=0.05)
+        if tick is not None:
+            tick()
+
+
+def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
+    """``main()`` of a node module: init rclpy (``--ros-args`` honoured), spin, report, exit code."""
+    install_signal_handlers()
+    rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        node = factory()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        outcome = spin_until(executor, [node], lambda: bool(node.finished))
+        close = getattr(node, "close", None)
+        if close is not None:
+            close()
+        if outcome is None:
+            return 0
+        if outcome.startswith("signal"):
+            return 128 + (stop_requested() or 2)
+        print(f"error: {outcome}", file=sys.stderr, flush=True)
+        return 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+        time.sleep(0)

@@ -1,0 +1,202 @@
+"""Plant node: the rigid body; owns simulated time and publishes ``/clock``.
+
+Lock-step: at step k the plant publishes ``/clock`` and ``/plant/state`` stamped ``t_k``; it then
+waits for every ``/torque/<source>`` stamped ``t_k``, sums them, integrates to ``t_{k+1}`` (RK4,
+``substeps`` integration steps per exchange step, the torque held or extrapolated linearly across
+the interval) and publishes again.  A step's inputs missing for longer than ``input_timeout``
+(wall seconds) stop the run with an error that names the silent node.  At most
+``RECORDER_WINDOW`` steps run ahead of the recorder, so the recorder cannot fall behind far enough
+to lose a sample.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+
+from spacecraft_sim.dynamics import RigidBody, constant_torque, linear_torque
+
+from . import topics
+from .common import DATA_QOS, RECORDER_WINDOW, SimNode, set_quat, set_stamp, set_vec, stamp_ns, vec
+from .main import run_node
+
+DEFAULTS: dict[str, Any] = {
+    "inertia": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+    "q0": [1.0, 0.0, 0.0, 0.0],
+    "omega0": [0.0, 0.0, 0.0],
+    "step_ns": 100_000_000,
+    "substeps": 1,
+    "end_ns": 10_000_000_000,
+    "torque_sources": [""],
+    "torque_hold": "linear",
+    "input_timeout": 20.0,
+    "startup_timeout": 30.0,
+    "min_clock_subscribers": 1,
+    "min_state_subscribers": 0,
+    "wait_for_recorder": False,
+    "environment_probe": topics.ORBIT,
+}
+
+
+class PlantNode(SimNode):
+    def __init__(self, **kwargs: Any):
+        super().__init__("plant", DEFAULTS, **kwargs)
+        p = self.param
+        self.body = RigidBody(np.array(p("inertia"), dtype=float).reshape(3, 3))
+        self.x = np.concatenate((np.array(p("q0"), dtype=float), np.array(p("omega0"), dtype=float)))
+        self.x[:4] /= np.linalg.norm(self.x[:4])
+        self.step_ns = int(p("step_ns"))
+        self.substeps = int(p("substeps"))
+        self.end_ns = int(p("end_ns"))
+        self.sources = sorted(s for s in p("torque_sources") if s)
+        self.hold = p("torque_hold")
+        if self.hold not in ("linear", "zoh"):
+            raise ValueError(f"parameter torque_hold: {self.hold!r} is not linear or zoh")
+        self.input_timeout = float(p("input_timeout"))
+        self.startup_timeout = float(p("startup_timeout"))
+        self.min_clock_subs = int(p("min_clock_subscribers"))
+        self.min_state_subs = int(p("min_state_subscribers"))
+        self.wait_for_recorder = bool(p("wait_for_recorder"))
+
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
+        self.state_pub = self.create_publisher(Odometry, topics.STATE, DATA_QOS)
+        self.torque_subs = {}
+        self.torques: dict[int, dict[str, np.ndarray]] = {}
+        for source in self.sources:
+            topic = topics.torque(source)
+            self.torque_subs[source] = self.create_subscription(
+                WrenchStamped, topic, lambda m, s=source: self.on_torque(s, m), DATA_QOS
+            )
+        self.recorded_ns = -1
+        if self.wait_for_recorder:
+            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
+        self.env_probe = p("environment_probe")
+        self.env_seen_ns = -1
+        if self.env_probe:
+            self.create_subscription(Odometry, self.env_probe, self.on_env_probe, DATA_QOS)
+
+        self.k = 0
+        self.t_ns = 0
+        self.started = False
+        self.created = time.monotonic()
+        self.last_progress = time.monotonic()
+        self.previous_torque: np.ndarray | None = None
+        self.wall_start = 0.0
+        self.wall_end = 0.0
+        self.create_timer(0.05, self.tick)
+
+    # --- start-up: every consumer and producer matched before t0 ------------------------------
+    def waiting_for(self) -> list[str]:
+        missing = []
+        if self.clock_pub.get_subscription_count() < self.min_clock_subs:
+            missing.append(f"a subscriber to {topics.CLOCK} (the environment node)")
+        if self.state_pub.get_subscription_count() < self.min_state_subs:
+            n = self.state_pub.get_subscription_count()
+            missing.append(f"{self.min_state_subs - n} more subscriber(s) to {topics.STATE}")
+        for source, sub in self.torque_subs.items():
+            if sub.get_publisher_count() < 1:
+                missing.append(f"a publisher of {topics.torque(source)} (node torque_{source})")
+        return missing
+
+    def tick(self) -> None:
+        now = time.monotonic()
+        if self.finished or self.failure:
+            return
+        if not self.started:
+            missing = self.waiting_for()
+            if not missing:
+                self.started = True
+                self.wall_start = now
+                self.last_progress = now
+                self.publish_state()
+                self.try_advance()
+            elif now - self.created > self.startup_timeout:
+                self.fail(f"start-up timed out after {self.startup_timeout:g} s waiting for " + "; ".join(missing))
+            return
+        if now - self.last_progress > self.input_timeout:
+            self.fail(self.describe_stall())
+
+    def describe_stall(self) -> str:
+        have = self.torques.get(self.t_ns, {})
+        silent = [s for s in self.sources if s not in have]
+        t = self.t_ns * 1e-9
+        if self.env_probe and self.env_seen_ns < self.t_ns:
+            return (
+                f"no {self.env_probe} for t = {t:.3f} s within {self.input_timeout:g} s: "
+                "node 'environment' is silent (the torque nodes wait for it)"
+            )
+        if silent:
+            names = ", ".join(f"'torque_{s}' ({topics.torque(s)})" for s in silent)
+            return f"no torque for t = {t:.3f} s within {self.input_timeout:g} s from node(s) {names}"
+        if self.wait_for_recorder:
+            return f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder')"
+        return f"stalled at t = {t:.3f} s"
+
+    # --- inputs -------------------------------------------------------------------------------
+    def on_torque(self, source: str, msg: WrenchStamped) -> None:
+        t_ns = stamp_ns(msg.header.stamp)
+        if t_ns < self.t_ns:
+            return
+        self.torques.setdefault(t_ns, {})[source] = vec(msg.wrench.torque)
+        self.try_advance()
+
+    def on_progress(self, msg: Clock) -> None:
+        self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
+        self.try_advance()
+
+    def on_env_probe(self, msg: Odometry) -> None:
+        self.env_seen_ns = max(self.env_seen_ns, stamp_ns(msg.header.stamp))
+
+    # --- the step -----------------------------------------------------------------------------
+    def try_advance(self) -> None:
+        while self.started and not self.finished:
+            have = self.torques.get(self.t_ns, {})
+            if len(have) < len(self.sources):
+                return
+            if self.t_ns >= self.end_ns:
+                self.finished = True
+                self.wall_end = time.monotonic()
+                return
+            if self.wait_for_recorder and self.recorded_ns < self.t_ns - RECORDER_WINDOW * self.step_ns:
+                return
+            total = np.zeros(3)
+            for s in self.sources:
+                total = total + have[s]
+            del self.torques[self.t_ns]
+            dt = self.step_ns * 1e-9
+            if self.hold == "linear" and self.previous_torque is not None:
+                fn = linear_torque(self.previous_torque, total, dt)
+            else:
+                fn = constant_torque(total)
+            self.previous_torque = total
+            self.x = self.body.propagate(self.x, dt, self.substeps, fn)
+            self.k += 1
+            self.t_ns = self.k * self.step_ns
+            self.last_progress = time.monotonic()
+            self.publish_state()
+
+    def publish_state(self) -> None:
+        clock = Clock()
+        set_stamp(clock.clock, self.t_ns)
+        self.clock_pub.publish(clock)
+        state = Odometry()
+        set_stamp(state.header.stamp, self.t_ns)
+        state.header.frame_id = "eci"
+        state.child_frame_id = "body"
+        set_quat(state.pose.pose.orientation, self.x[:4])
+        set_vec(state.twist.twist.angular, self.x[4:])
+        self.state_pub.publish(state)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(PlantNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,341 @@
+"""Headless runner: starts a scenario's node graph, shows progress, finishes the bag, summarises.
+
+Layouts:
+
+* ``single`` (default): every node in this process, one executor -- the fastest.
+* ``multi``: every node in a process of its own (``python -m spacecraft_sim_nodes.<node>
+  --ros-args --params-file ...``), as a launch file would start them; children die with the runner
+  (``PR_SET_PDEATHSIG``) and are stopped with SIGINT, then SIGKILL, when the run ends.
+
+Either way the run takes a ROS domain of its own (``domain.acquire``), discovers on localhost
+only, and never waits without a timeout.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from spacecraft_sim.scenario import Scenario
+
+from . import domain
+from .graph import NodeSpec, graph
+
+DRAIN_TIMEOUT = 15.0
+
+
+@dataclass
+class RunResult:
+    ok: bool
+    message: str
+    layout: str
+    sim_time: float
+    steps: int
+    wall_time: float
+    bag: str | None
+    counts: dict[str, int] = field(default_factory=dict)
+    sent: dict[str, int] = field(default_factory=dict)
+    exit_code: int = 0
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
+
+    def summary(self) -> str:
+        lines = [
+            f"{'finished' if self.ok else 'FAILED'}: {self.message}" if self.message else "finished",
+            f"layout:            {self.layout}",
+            f"simulated time:    {self.sim_time:.1f} s",
+            f"steps:             {self.steps}",
+            f"wall time:         {self.wall_time:.2f} s",
+            f"real-time factor:  {self.real_time_factor:.1f}x",
+        ]
+        if self.bag:
+            lines.append(f"bag:               {self.bag}")
+        if self.counts:
+            lines.append("messages per topic (recorded):")
+            width = max(len(t) for t in self.counts)
+            for t in sorted(self.counts):
+                lines.append(f"  {t:<{width}}  {self.counts[t]}")
+        return "\n".join(lines)
+
+
+class _Stop:
+    def __init__(self) -> None:
+        self.signal: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> "_Stop":
+        for s in (signal.SIGINT, signal.SIGTERM):
+            self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def _handle(self, signum: int, _frame: Any) -> None:
+        self.signal = signum
+
+    def __exit__(self, *exc: Any) -> None:
+        for s, h in self._old.items():
+            signal.signal(s, h)
+
+
+def _progress(total_s: float, enabled: bool) -> Any:
+    if not enabled:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=round(total_s, 1), unit="sim s", dynamic_ncols=True, file=sys.stderr, leave=False)
+
+
+def run(
+    scenario: Scenario,
+    bag: str | os.PathLike[str] | None,
+    *,
+    layout: str = "single",
+    progress: bool = True,
+    domain_id: int | None = None,
+) -> RunResult:
+    bag_s = str(bag) if bag is not None else None
+    if bag_s is not None and Path(bag_s).exists():
+        raise FileExistsError(f"bag folder {bag_s} exists already; choose another --bag")
+    specs = graph(scenario, bag_s)
+    lease = domain.acquire(domain_id)
+    try:
+        if layout == "single":
+            return _run_single(scenario, specs, bag_s, lease, progress)
+        if layout == "multi":
+            return _run_multi(scenario, specs, bag_s, lease, progress)
+        raise ValueError(f"layout must be single or multi, got {layout!r}")
+    finally:
+        lease.release()
+
+
+# --- one process -----------------------------------------------------------------------------
+
+
+def _run_single(
+    scenario: Scenario, specs: list[NodeSpec], bag: str | None, lease: domain.DomainLease, progress: bool
+) -> RunResult:
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from .common import overrides
+
+    os.environ.update(lease.environment())
+    os.environ.pop("ROS_LOCALHOST_ONLY", None)
+    context = Context()
+    rclpy.init(args=[], context=context, domain_id=lease.domain_id, signal_handler_options=SignalHandlerOptions.NO)
+    nodes: dict[str, Any] = {}
+    executor = SingleThreadedExecutor(context=context)
+    bar = _progress(scenario.end_ns * 1e-9, progress)
+    message, ok, code = "", True, 0
+    t0 = time.monotonic()
+    try:
+        for spec in specs:
+            cls = getattr(importlib.import_module(f"spacecraft_sim_nodes.{spec.module}"), spec.cls)
+            nodes[spec.name] = cls(context=context, parameter_overrides=overrides(spec.params))
+            executor.add_node(nodes[spec.name])
+        plant, recorder = nodes["plant"], nodes.get("recorder")
+        shown = 0.0
+        drain_start: float | None = None
+        with _Stop() as stop:
+            while True:
+                failed = next((n for n in nodes.values() if n.failure), None)
+                if failed is not None:
+                    ok, code, message = False, 1, f"{failed.get_name()}: {failed.failure}"
+                    break
+                if stop.signal is not None:
+                    ok, code = False, 128 + stop.signal
+                    message = f"stopped by {signal.Signals(stop.signal).name} at t = {plant.t_ns * 1e-9:.1f} s"
+                    break
+                if plant.finished:
+                    if recorder is None or recorder.finished:
+                        break
+                    drain_start = drain_start or time.monotonic()
+                    if time.monotonic() - drain_start > DRAIN_TIMEOUT:
+                        message = f"recorder drain timed out; behind: {recorder.behind()}"
+                        ok, code = False, 1
+                        break
+                executor.spin_once(timeout_sec=0.05)
+                if bar is not None and plant.t_ns * 1e-9 - shown >= 1.0:
+                    bar.update(round(plant.t_ns * 1e-9 - shown, 1))
+                    shown = plant.t_ns * 1e-9
+        wall = (plant.wall_end or time.monotonic()) - (plant.wall_start or t0)
+        counts: dict[str, int] = {}
+        if recorder is not None:
+            recorder.close()
+            counts = dict(recorder.counts)
+        sent = {n.topic: n.published for n in nodes.values() if hasattr(n, "published")}
+        return RunResult(ok, message, "single", plant.t_ns * 1e-9, plant.k, wall, bag, counts, sent, code)
+    finally:
+        if bar is not None:
+            bar.close()
+        for n in nodes.values():
+            if hasattr(n, "close"):
+                n.close()
+            executor.remove_node(n)
+            n.destroy_node()
+        executor.shutdown()
+        context.try_shutdown()
+
+
+# --- one process per node ----------------------------------------------------------------------
+
+
+def _die_with_parent() -> None:
+    libc = ctypes.CDLL("libc.so.6", use_errno=True)
+    libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
+def _run_multi(
+    scenario: Scenario, specs: list[NodeSpec], bag: str | None, lease: domain.DomainLease, progress: bool
+) -> RunResult:
+    workdir = Path(tempfile.mkdtemp(prefix="spacecraft_sim-run-"))
+    env = dict(os.environ)
+    env.update(lease.environment())
+    env.pop("ROS_LOCALHOST_ONLY", None)
+    env.setdefault("AMENT_PREFIX_PATH", sys.prefix)
+    procs: dict[str, subprocess.Popen[bytes]] = {}
+    logs: dict[str, Path] = {}
+    monitor = _ClockMonitor(lease.domain_id)
+    bar = _progress(scenario.end_ns * 1e-9, progress)
+    t0 = time.monotonic()
+    ok, message, code = True, "", 0
+    try:
+        for spec in specs:
+            params_file = workdir / f"{spec.name}.yaml"
+            params_file.write_text(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}))
+            logs[spec.name] = workdir / f"{spec.name}.log"
+            with open(logs[spec.name], "wb") as log:
+                procs[spec.name] = subprocess.Popen(
+                    spec.command(sys.executable, str(params_file)),
+                    env=env,
+                    stdout=log,
+                    stderr=subprocess.STDOUT,
+                    preexec_fn=_die_with_parent,
+                )
+        shown = 0.0
+        plant_done_at: float | None = None
+        with _Stop() as stop:
+            while True:
+                monitor.spin()
+                if bar is not None and monitor.t_s - shown >= 1.0:
+                    bar.update(round(monitor.t_s - shown, 1))
+                    shown = monitor.t_s
+                if stop.signal is not None:
+                    ok, code = False, 128 + stop.signal
+                    message = f"stopped by {signal.Signals(stop.signal).name} at t = {monitor.t_s:.1f} s"
+                    break
+                plant_rc = procs["plant"].poll()
+                if plant_rc is not None and plant_rc != 0:
+                    ok, code = False, 1
+                    message = _last_error(logs["plant"]) or f"plant exited with code {plant_rc}"
+                    break
+                # A torque or environment process that dies is named by the plant's input timeout.
+                if plant_rc == 0:
+                    rec = procs.get("recorder")
+                    if rec is None or rec.poll() is not None:
+                        if rec is not None and rec.returncode != 0:
+                            ok, code = False, 1
+                            message = _last_error(logs["recorder"]) or "recorder failed"
+                        break
+                    plant_done_at = plant_done_at or time.monotonic()
+                    if time.monotonic() - plant_done_at > DRAIN_TIMEOUT:
+                        ok, code, message = False, 1, "recorder did not finish draining in time"
+                        break
+                    continue
+                rec = procs.get("recorder")
+                if rec is not None and rec.poll() is not None:
+                    ok, code = False, 1
+                    message = _last_error(logs["recorder"]) or f"recorder exited with code {rec.returncode}"
+                    break
+        wall = time.monotonic() - t0
+    finally:
+        if bar is not None:
+            bar.close()
+        _stop_all(procs)
+        monitor.close()
+    counts = _bag_counts(bag) if bag else {}
+    steps = scenario.steps if ok else round(monitor.t_s * 1e9 / scenario.step_ns)
+    sim_time = steps * scenario.step
+    if not ok:
+        for name, path in logs.items():
+            text = path.read_text(errors="replace").strip()
+            if text and name != "plant":
+                message += f"\n--- {name} log (last lines) ---\n" + "\n".join(text.splitlines()[-5:])
+    return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, {}, code)
+
+
+def _stop_all(procs: dict[str, subprocess.Popen[bytes]], grace: float = 10.0) -> None:
+    """SIGINT every child (the recorder finishes its bag), then SIGKILL what is left."""
+    order = sorted(procs, key=lambda n: n == "recorder")  # the recorder last
+    for name in order:
+        p = procs[name]
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + grace
+    for p in procs.values():
+        try:
+            p.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(timeout=5)
+
+
+def _last_error(log: Path) -> str:
+    lines = [line for line in log.read_text(errors="replace").splitlines() if line.startswith("error: ")]
+    return lines[-1][len("error: ") :] if lines else ""
+
+
+def _bag_counts(bag: str) -> dict[str, int]:
+    meta = Path(bag) / "metadata.yaml"
+    if not meta.exists():
+        return {}
+    info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+    return {t["topic_metadata"]["name"]: int(t["message_count"]) for t in info["topics_with_message_count"]}
+
+
+class _ClockMonitor:
+    """Watches ``/clock`` from the runner process, for the progress bar of the multi layout."""
+
+    def __init__(self, domain_id: int):
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
+        from rclpy.qos import QoSProfile, QoSReliabilityPolicy
+        from rclpy.signals import SignalHandlerOptions
+        from rosgraph_msgs.msg import Clock
+
+        self.context = Context()
+        rclpy.init(args=[], context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = Node("runner_monitor", context=self.context, start_parameter_services=False, enable_rosout=False)
+        self.t_s = 0.0
+        qos = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
+        self.node.create_subscription(Clock, "/clock", self._on_clock, qos)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def _on_clock(self, msg: Any) -> None:
+        self.t_s = max(self.t_s, msg.clock.sec + msg.clock.nanosec * 1e-9)
+
+    def spin(self) -> None:
+        self.executor.spin_once(timeout_sec=0.05)
+
+    def close(self) -> None:
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
+        self.executor.shutdown()
+        self.context.try_shutdown()

@@ -1,0 +1,31 @@
+"""Topic names and types: the contract written down in msgs_doc/ (keep both in step)."""
+
+CLOCK = "/clock"
+STATE = "/plant/state"
+ORBIT = "/env/orbit"
+MAGNETIC_FIELD = "/env/magnetic_field"
+SUN_DIRECTION = "/env/sun_direction"
+SOLAR_PRESSURE = "/env/solar_pressure"
+AIR_VELOCITY = "/env/air_velocity"
+DYNAMIC_PRESSURE = "/env/dynamic_pressure"
+RECORDER_PROGRESS = "/recorder/progress"
+
+
+def torque(source: str) -> str:
+    return f"/torque/{source}"
+
+
+ENVIRONMENT_TOPICS = {
+    ORBIT: "nav_msgs/msg/Odometry",
+    MAGNETIC_FIELD: "sensor_msgs/msg/MagneticField",
+    SUN_DIRECTION: "geometry_msgs/msg/Vector3Stamped",
+    SOLAR_PRESSURE: "sensor_msgs/msg/FluidPressure",
+    AIR_VELOCITY: "geometry_msgs/msg/Vector3Stamped",
+    DYNAMIC_PRESSURE: "sensor_msgs/msg/FluidPressure",
+}
+TYPES = {
+    CLOCK: "rosgraph_msgs/msg/Clock",
+    STATE: "nav_msgs/msg/Odometry",
+    **ENVIRONMENT_TOPICS,
+}
+TORQUE_TYPE = "geometry_msgs/msg/WrenchStamped"

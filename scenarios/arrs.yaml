@@ -1,0 +1,56 @@
+# ARRS: a 3 rpm spin-stabilized craft in a 500 km sun-synchronous orbit under environmental torques.
+# Source: seed 000 ("Modeling of Environmental Torques of a Spin-Stabilized Spacecraft in a
+# Near-Earth Orbit"), Table 1 and the text.  Quantities are written in the paper's own units and
+# converted to SI once, on load.  Every assumption the paper leaves open is marked ASSUMED and
+# listed in README.md ("What the ARRS scenario assumes").
+name: arrs
+description: ARRS spinner, seed 000 Table 1, five environmental torques (this issue wires three)
+
+# ASSUMED: the paper gives the phasing (3:00 a.m./p.m. node) but no date.  A March equinox day puts
+# the sun near the orbit plane's 3 a.m./3 p.m. geometry for RAAN 45 deg.
+epoch: "2026-03-20T12:00:00Z"
+duration: 45 min        # the paper's Tables 2-3 run to 45 min
+step: 0.1 s             # exchange interval of the node graph (torques are evaluated at this rate)
+integration_step: 0.1 s # the plant's RK4 step (a whole fraction of step)
+seed: 0
+
+orbit:
+  altitude: 500 km
+  eccentricity: 0
+  inclination: 97.38 deg        # Table 1 (the text's 97.83 deg is a typo: 97.4 deg is sun-synchronous at 500 km)
+  raan: 45 deg                  # Table 1 / text
+  argument_of_perigee: 0 deg
+  argument_of_latitude: 187 deg # "local anomaly at the equator and a south heading ... 187 deg"
+  gravitational_parameter: 1.4082e16 ft^3/s^2   # the paper's mu
+
+environment:
+  magnetic_field: igrf          # IGRF-14 at the epoch (ppigrf); dipole / centred_dipole are the cheap options
+  shadow: cylindrical
+  atmosphere: exponential
+  corotating_atmosphere: true
+  solar_constant: 1396 W/m^2    # the paper's E0
+
+spacecraft:
+  inertia: {value: [[54.2, 0, 0], [0, 65, 0], [0, 0, 54.2]], unit: slug*ft^2}   # Table 1
+  initial:
+    spin_rate: 3 rpm                  # Table 1
+    tilt_from_orbit_normal: 7.5 deg   # "principal y axis misaligned to the orbit normal by ~7.5 deg"
+    tilt_azimuth: 0 deg               # ASSUMED: tilted toward the radial direction at the epoch
+    cone_angle: 0.61 deg              # "a cone angle of 0.61 deg was obtained"
+    spin_phase: 0 deg                 # ASSUMED
+
+torques:
+  residual_magnetic:
+    # "M_x = M_y = M_z = 5.170856e-6 ft-lb/gauss" (the 1-orbit simulation, early Tiros value)
+    moment: {value: [5.170856e-6, 5.170856e-6, 5.170856e-6], unit: ft-lb/gauss}
+    # Table 1: Delta M_x between sunlight and dark = 5% of M_x
+    dark_change: {value: [2.585428e-7, 0, 0], unit: ft-lb/gauss}
+  eddy_current:
+    model: sphere                 # "the spherical model is adequate" (p3 = K)
+    k: 6.226e-6 ft-lb-s/G^2       # K = p3
+    p: {value: [2.075e-6, 7.20e-6, 6.226e-6], unit: ft-lb-s/G^2}   # Eq. (5) values, for model: three_coefficient
+  gravity_gradient: {}
+
+plant:
+  torque_hold: linear   # torques extrapolated linearly across an exchange interval (2nd order)
+  input_timeout: 20 s   # wall-clock wait for a step's inputs before the run stops naming the silent node

@@ -1,0 +1,157 @@
+"""Rigid-body attitude motion: Euler's equations with a full inertia tensor and quaternion kinematics.
+
+Seed 000, Appendix ("Vehicle Model"): the body rates obey Euler's equations and the attitude is
+carried in Euler symmetric parameters.  Here, with the inertia tensor ``I`` (body frame, kg m^2),
+an external torque ``T`` (body, N m) and an optional internal angular momentum ``h`` of momentum
+devices (CMGs, wheels; body, N m s) with its rate ``h_dot``::
+
+    I omega_dot = T - omega x (I omega + h) - h_dot
+    q_dot       = 0.5 q (x) [0, omega]
+
+The state vector is ``x = [q_w, q_x, q_y, q_z, omega_x, omega_y, omega_z]``.  Integration is the
+classical fixed-step Runge-Kutta 4 (deterministic: the same inputs give the same bits), with the
+quaternion renormalised after each step.  The integration step is a setting of its own, separate
+from the interval at which the nodes exchange messages (an exchange interval carries an integer
+number of integration steps).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import quaternion as quat
+
+Array = NDArray[np.float64]
+TorqueFn = Callable[[float], Array]
+"""Torque (body, N m) as a function of the time since the start of the interval, s."""
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """A rigid body with inertia tensor ``inertia`` (body frame, kg m^2)."""
+
+    inertia: Array
+
+    def __post_init__(self) -> None:
+        inertia = np.array(self.inertia, dtype=float)
+        if inertia.shape != (3, 3):
+            raise ValueError(f"inertia must be 3x3, got shape {inertia.shape}")
+        if not np.allclose(inertia, inertia.T, rtol=0.0, atol=1e-12 * np.abs(inertia).max()):
+            raise ValueError("inertia must be symmetric")
+        object.__setattr__(self, "inertia", inertia)
+        object.__setattr__(self, "_inverse", np.linalg.inv(inertia))
+
+    def omega_dot(
+        self,
+        omega: ArrayLike,
+        torque: ArrayLike,
+        h_internal: ArrayLike | None = None,
+        h_internal_dot: ArrayLike | None = None,
+    ) -> Array:
+        """Euler's equations ``I w' = T - w x (I w + h) - h'`` (seed 000, Appendix)."""
+        omega = np.asarray(omega, dtype=float)
+        momentum = self.inertia @ omega
+        if h_internal is not None:
+            momentum = momentum + np.asarray(h_internal, dtype=float)
+        rhs = np.asarray(torque, dtype=float) - np.cross(omega, momentum)
+        if h_internal_dot is not None:
+            rhs = rhs - np.asarray(h_internal_dot, dtype=float)
+        return self._inverse @ rhs  # type: ignore[attr-defined]
+
+    def derivative(self, x: Array, torque: ArrayLike) -> Array:
+        """Time derivative of the state ``x = [q, omega]`` under ``torque``."""
+        return np.concatenate((quat.derivative(x[:4], x[4:]), self.omega_dot(x[4:], torque)))
+
+    def rk4_step(self, x: Array, dt: float, torque: TorqueFn, s0: float = 0.0) -> Array:
+        """One classical RK4 step of length ``dt`` from interval time ``s0``; quaternion renormalised."""
+        k1 = self.derivative(x, torque(s0))
+        k2 = self.derivative(x + 0.5 * dt * k1, torque(s0 + 0.5 * dt))
+        k3 = self.derivative(x + 0.5 * dt * k2, torque(s0 + 0.5 * dt))
+        k4 = self.derivative(x + dt * k3, torque(s0 + dt))
+        out = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        out[:4] /= np.linalg.norm(out[:4])
+        return out
+
+    def propagate(self, x: Array, interval: float, substeps: int, torque: TorqueFn) -> Array:
+        """Integrate over ``interval`` seconds in ``substeps`` equal RK4 steps."""
+        if substeps < 1:
+            raise ValueError("substeps must be >= 1")
+        h = interval / substeps
+        for i in range(substeps):
+            x = self.rk4_step(x, h, torque, i * h)
+        return x
+
+    # --- invariants ------------------------------------------------------------------------
+    def angular_momentum_inertial(self, x: Array) -> Array:
+        """``H = C(q) I omega`` in the inertial frame, N m s."""
+        return quat.dcm(x[:4]) @ (self.inertia @ x[4:])
+
+    def kinetic_energy(self, x: Array) -> float:
+        """``0.5 omega . I omega``, J."""
+        return 0.5 * float(x[4:] @ self.inertia @ x[4:])
+
+
+def state(q: ArrayLike, omega: ArrayLike) -> Array:
+    """State vector from an attitude quaternion (body to inertial) and a body rate."""
+    return np.concatenate((quat.normalize(q), np.asarray(omega, dtype=float)))
+
+
+def constant_torque(torque: ArrayLike) -> TorqueFn:
+    """Zero-order hold of one torque over the interval."""
+    t = np.asarray(torque, dtype=float)
+    return lambda _s: t
+
+
+def linear_torque(previous: ArrayLike, current: ArrayLike, previous_interval: float) -> TorqueFn:
+    """First-order extrapolation from the torques at the last two exchange times.
+
+    ``T(s) = T_k + (T_k - T_{k-1}) s / dt_{k-1}``: a second-order accurate hold of a torque that
+    depends on the state, using only values already computed (the lock-step never waits on the
+    future).
+    """
+    cur = np.asarray(current, dtype=float)
+    slope = (cur - np.asarray(previous, dtype=float)) / previous_interval
+    return lambda s: cur + slope * s
+
+
+# --- closed form: torque-free axisymmetric body ------------------------------------------------
+
+
+@dataclass(frozen=True)
+class AxisymmetricFreeMotion:
+    """Torque-free motion of a body with ``I = diag(It, Ia, It)`` (symmetry axis body y).
+
+    Body frame: ``omega_y`` is constant and the transverse rate rotates at
+    ``lam = (Ia - It) / It * omega_y`` (about +y when ``lam > 0``)::
+
+        omega_x + i omega_z = (omega_x0 + i omega_z0) exp(-i lam t)
+
+    Inertial frame: the symmetry axis cones about the fixed ``H`` at the constant nutation angle
+    ``arctan(It w_t / (Ia w_y))`` with the precession rate ``|H| / It``.
+    """
+
+    transverse_inertia: float
+    axial_inertia: float
+    omega0: Array
+
+    def body_rate(self, t: float | Array) -> Array:
+        it, ia = self.transverse_inertia, self.axial_inertia
+        wx0, wy0, wz0 = np.asarray(self.omega0, dtype=float)
+        lam = (ia - it) / it * wy0
+        c = (wx0 + 1j * wz0) * np.exp(-1j * lam * np.asarray(t, dtype=float))
+        return np.stack([np.real(c), np.full_like(np.real(c), wy0), np.imag(c)], axis=-1)
+
+    def nutation_angle(self) -> float:
+        it, ia = self.transverse_inertia, self.axial_inertia
+        wx0, wy0, wz0 = np.asarray(self.omega0, dtype=float)
+        return float(np.arctan2(it * np.hypot(wx0, wz0), ia * wy0))
+
+    def precession_rate(self) -> float:
+        it, ia = self.transverse_inertia, self.axial_inertia
+        wx0, wy0, wz0 = np.asarray(self.omega0, dtype=float)
+        h = np.sqrt((it * wx0) ** 2 + (ia * wy0) ** 2 + (it * wz0) ** 2)
+        return float(h / it)

@@ -1,0 +1,75 @@
+"""Initial conditions of a scenario: orbit elements at the epoch and the spinner's attitude.
+
+The spinner's spin axis is body +y (seed 000: theta, the spin angle, is about the second-displaced
+y axis; Table 1: I_y is the largest moment).  At the epoch:
+
+* the spin axis is the orbit normal ``n`` tilted by ``tilt_from_orbit_normal`` toward the
+  direction ``cos(az) r_hat + sin(az) (n x r_hat)`` (``az = tilt_azimuth``: 0 = radial, 90 deg =
+  along-track);
+* body +x is the component of ``r_hat`` (or, if the tilt is radial and large, of the along-track
+  direction) perpendicular to the spin axis, turned by ``spin_phase`` about the spin axis;
+* the body rate is ``spin_rate`` about +y plus a transverse rate along body +x chosen so that the
+  angular momentum makes ``cone_angle`` with the spin axis: ``tan(cone) = I_x w_x / (I_y w_y)``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from . import quaternion as quat
+from .orbit import KeplerElements, elements_to_state
+from .constants import R_EARTH
+
+
+def orbit_elements(orbit: dict[str, Any]) -> KeplerElements:
+    """Keplerian elements from a validated scenario ``orbit`` section (SI)."""
+    e = orbit.get("eccentricity") or 0.0
+    if orbit.get("altitude") is not None:
+        a = R_EARTH + orbit["altitude"]
+    elif orbit.get("semi_major_axis") is not None:
+        a = orbit["semi_major_axis"]
+    else:
+        rp = R_EARTH + orbit["perigee_altitude"]
+        ra = R_EARTH + orbit["apogee_altitude"]
+        a = 0.5 * (rp + ra)
+        e = (ra - rp) / (ra + rp)
+    argp = orbit.get("argument_of_perigee") or 0.0
+    if orbit.get("argument_of_latitude") is not None:
+        nu0 = orbit["argument_of_latitude"] - argp
+    else:
+        nu0 = orbit.get("true_anomaly") or 0.0
+    return KeplerElements(a=a, e=e, i=orbit["inclination"], raan=orbit.get("raan") or 0.0, argp=argp, nu0=nu0)
+
+
+def spinner_initial_state(
+    r: np.ndarray, v: np.ndarray, inertia: np.ndarray, initial: dict[str, Any]
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(q0, omega0)``: attitude quaternion (body to eci) and body rate at the epoch."""
+    r_hat = r / np.linalg.norm(r)
+    n = np.cross(r, v)
+    n /= np.linalg.norm(n)
+    along = np.cross(n, r_hat)
+    tilt, az = initial["tilt_from_orbit_normal"], initial["tilt_azimuth"]
+    direction = math.cos(az) * r_hat + math.sin(az) * along
+    y_b = math.cos(tilt) * n + math.sin(tilt) * direction
+    y_b /= np.linalg.norm(y_b)
+    ref = r_hat - (r_hat @ y_b) * y_b
+    if np.linalg.norm(ref) < 1e-6:
+        ref = along - (along @ y_b) * y_b
+    x_b = ref / np.linalg.norm(ref)
+    x_b = quat.rotate(quat.from_axis_angle(y_b, initial["spin_phase"]), x_b)
+    z_b = np.cross(x_b, y_b)
+    q0 = quat.from_dcm(np.column_stack((x_b, y_b, z_b)))
+    wy = initial["spin_rate"]
+    wx = math.tan(initial["cone_angle"]) * inertia[1, 1] * wy / inertia[0, 0]
+    return q0, np.array([wx, wy, 0.0])
+
+
+def initial_state(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(q0, omega0)`` of a loaded :class:`~spacecraft_sim.scenario.Scenario`."""
+    el = orbit_elements(scenario.orbit)
+    r, v = elements_to_state(el, scenario.orbit["gravitational_parameter"])
+    return spinner_initial_state(r, v, scenario.spacecraft["inertia"], scenario.spacecraft["initial"])

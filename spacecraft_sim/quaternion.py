@@ -1,0 +1,161 @@
+"""Quaternions (Euler symmetric parameters) and the paper's 3-1-2 Euler angles.
+
+Convention, used everywhere in the project and on every topic:
+
+* A quaternion is ``q = [w, x, y, z]`` (scalar first), Hamilton product, unit norm.
+* The attitude quaternion ``q`` rotates **body** vectors into the **inertial** frame:
+  ``v_inertial = rotate(q, v_body)``.  This is ROS's ``orientation`` of child frame ``body`` in
+  parent frame ``eci`` (on the wire ROS orders the fields x, y, z, w).
+* ``dcm(q)`` is the matrix of that rotation, ``v_inertial = dcm(q) @ v_body``; its transpose takes
+  inertial vectors into the body.
+* Kinematics with the body rate ``omega`` (rad/s, body frame): ``q_dot = 0.5 * q (x) [0, omega]``.
+  Seed 000's Appendix writes the same equations in Euler symmetric parameters
+  (alpha1, alpha2, gamma1, gamma2).
+
+Seed 000's attitude angles are a 3-1-2 sequence from inertial to body: ``psi`` about the inertial
+Z axis, ``phi`` about the first-displaced x axis, ``theta`` about the second-displaced y axis
+(the nominal spin axis), so that ``C_body_from_inertial = R_y(theta) R_x(phi) R_z(psi)`` with the
+frame-rotation matrices ``R_i`` below.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+
+def normalize(q: ArrayLike) -> Array:
+    """Unit quaternion with non-negative scalar part (the same rotation)."""
+    q = np.asarray(q, dtype=float)
+    q = q / np.linalg.norm(q)
+    return -q if q[0] < 0.0 else q
+
+
+def multiply(p: ArrayLike, q: ArrayLike) -> Array:
+    """Hamilton product ``p (x) q``."""
+    pw, px, py, pz = np.asarray(p, dtype=float)
+    qw, qx, qy, qz = np.asarray(q, dtype=float)
+    return np.array(
+        [
+            pw * qw - px * qx - py * qy - pz * qz,
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+        ]
+    )
+
+
+def conjugate(q: ArrayLike) -> Array:
+    q = np.asarray(q, dtype=float)
+    return np.array([q[0], -q[1], -q[2], -q[3]])
+
+
+def from_axis_angle(axis: ArrayLike, angle: float) -> Array:
+    axis = np.asarray(axis, dtype=float)
+    axis = axis / np.linalg.norm(axis)
+    half = 0.5 * angle
+    return np.concatenate(([np.cos(half)], np.sin(half) * axis))
+
+
+def dcm(q: ArrayLike) -> Array:
+    """Rotation matrix of ``q``: ``v_inertial = dcm(q) @ v_body``."""
+    w, x, y, z = np.asarray(q, dtype=float)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def from_dcm(m: ArrayLike) -> Array:
+    """Quaternion of a rotation matrix (Shepperd's method, numerically safe)."""
+    m = np.asarray(m, dtype=float)
+    tr = np.trace(m)
+    k = int(np.argmax([tr, m[0, 0], m[1, 1], m[2, 2]]))
+    if k == 0:
+        s = 2.0 * np.sqrt(1.0 + tr)
+        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    elif k == 1:
+        s = 2.0 * np.sqrt(1.0 + 2 * m[0, 0] - tr)
+        q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+    elif k == 2:
+        s = 2.0 * np.sqrt(1.0 + 2 * m[1, 1] - tr)
+        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+    else:
+        s = 2.0 * np.sqrt(1.0 + 2 * m[2, 2] - tr)
+        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+    return normalize(q)
+
+
+def rotate(q: ArrayLike, v: ArrayLike) -> Array:
+    """Body vector ``v`` expressed in the inertial frame."""
+    return dcm(q) @ np.asarray(v, dtype=float)
+
+
+def rotate_inverse(q: ArrayLike, v: ArrayLike) -> Array:
+    """Inertial vector ``v`` expressed in the body frame."""
+    return dcm(q).T @ np.asarray(v, dtype=float)
+
+
+def derivative(q: ArrayLike, omega_body: ArrayLike) -> Array:
+    """``q_dot = 0.5 q (x) [0, omega]`` for the body rate ``omega`` (seed 000, Appendix)."""
+    w, x, y, z = np.asarray(q, dtype=float)
+    p, r, s = np.asarray(omega_body, dtype=float)
+    return 0.5 * np.array(
+        [
+            -x * p - y * r - z * s,
+            w * p + y * s - z * r,
+            w * r - x * s + z * p,
+            w * s + x * r - y * p,
+        ]
+    )
+
+
+# --- Frame rotations and the 3-1-2 sequence ----------------------------------------------------
+
+
+def frame_rotation(axis: int, angle: float) -> Array:
+    """Matrix taking coordinates into a frame rotated by ``angle`` about ``axis`` (0=x, 1=y, 2=z)."""
+    c, s = np.cos(angle), np.sin(angle)
+    if axis == 0:
+        return np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])
+    if axis == 1:
+        return np.array([[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]])
+    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def body_from_inertial_312(psi: float, phi: float, theta: float) -> Array:
+    """``C = R_y(theta) R_x(phi) R_z(psi)``: inertial coordinates into body (seed 000, Appendix)."""
+    return frame_rotation(1, theta) @ frame_rotation(0, phi) @ frame_rotation(2, psi)
+
+
+def euler312_from_dcm(c_body_from_inertial: ArrayLike) -> tuple[float, float, float]:
+    """``(psi, phi, theta)`` of a body-from-inertial matrix; ``phi`` in [-pi/2, pi/2].
+
+    With ``C = R_y(theta) R_x(phi) R_z(psi)``: ``C[1] = (-cos(phi) sin(psi), cos(phi) cos(psi),
+    sin(phi))``, ``C[0, 2] = -sin(theta) cos(phi)`` and ``C[2, 2] = cos(theta) cos(phi)``.
+    """
+    c = np.asarray(c_body_from_inertial, dtype=float)
+    phi = float(np.arcsin(np.clip(c[1, 2], -1.0, 1.0)))
+    psi = float(np.arctan2(-c[1, 0], c[1, 1]))
+    theta = float(np.arctan2(-c[0, 2], c[2, 2]))
+    return psi, phi, theta
+
+
+def euler312_from_quaternion(q: ArrayLike) -> tuple[float, float, float]:
+    """``(psi, phi, theta)`` of an attitude quaternion (body to inertial, as above)."""
+    return euler312_from_dcm(dcm(q).T)
+
+
+def quaternion_from_euler312(psi: float, phi: float, theta: float) -> Array:
+    """Attitude quaternion (body to inertial) of the 3-1-2 angles."""
+    return from_dcm(body_from_inertial_312(psi, phi, theta).T)
+
+
+def wrap_angle(a: ArrayLike) -> ArrayLike:
+    """Angle(s) wrapped into (-pi, pi]."""
+    return -((np.pi - np.asarray(a)) % (2.0 * np.pi) - np.pi)

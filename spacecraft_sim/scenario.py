@@ -1,0 +1,310 @@
+"""Scenario files: orbit, epoch, spacecraft, which torques/sensors/controller run, duration, step.
+
+A scenario is YAML written in the papers' own units (converted once, here, to SI).  Loading
+validates everything before anything starts: an unknown key, a missing field, a wrong or
+unconvertible unit or a non-physical value gets one :class:`ScenarioError` naming the field and
+the allowed range.  See ``scenarios/arrs.yaml`` for a commented example.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .constants import MU_EARTH, R_EARTH, SOLAR_CONSTANT
+from .schema import (
+    Arr,
+    Choice,
+    Flag,
+    Int,
+    Named,
+    Q,
+    ScenarioError,
+    Section,
+    Text,
+    default,
+    optional,
+    required,
+)
+
+ANGLE = dict(unit="rad", display="deg")
+TORQUE_SOURCES = ("residual_magnetic", "eddy_current", "gravity_gradient", "solar_pressure", "aerodynamic")
+
+
+def _check_orbit(path: str, o: dict[str, Any]) -> None:
+    given = [k for k in ("altitude", "semi_major_axis", "perigee_altitude") if o[k] is not None]
+    if len(given) != 1:
+        raise ScenarioError(
+            path, "give exactly one of altitude (circular), semi_major_axis, perigee_altitude (+ apogee_altitude)"
+        )
+    if (o["perigee_altitude"] is None) != (o["apogee_altitude"] is None):
+        raise ScenarioError(path + ".apogee_altitude", "perigee_altitude and apogee_altitude go together")
+    if o["true_anomaly"] is not None and o["argument_of_latitude"] is not None:
+        raise ScenarioError(path, "give true_anomaly or argument_of_latitude, not both")
+    if o["perigee_altitude"] is not None:
+        rp, ra = R_EARTH + o["perigee_altitude"], R_EARTH + o["apogee_altitude"]
+        if ra < rp:
+            raise ScenarioError(path + ".apogee_altitude", "must be >= perigee_altitude")
+        if o["eccentricity"] not in (None, 0.0) and not math.isclose(o["eccentricity"], (ra - rp) / (ra + rp)):
+            raise ScenarioError(path + ".eccentricity", "contradicts perigee_altitude/apogee_altitude")
+    if o["altitude"] is not None and o["eccentricity"] not in (None, 0.0):
+        raise ScenarioError(path + ".eccentricity", "altitude means a circular orbit; use semi_major_axis")
+    if o["semi_major_axis"] is not None:
+        e = o["eccentricity"] or 0.0
+        if o["semi_major_axis"] * (1.0 - e) <= R_EARTH:
+            raise ScenarioError(
+                path + ".semi_major_axis",
+                f"perigee radius {o['semi_major_axis'] * (1 - e):.0f} m is below Earth's surface "
+                f"({R_EARTH:.0f} m)",
+            )
+
+
+ORBIT = Section(
+    {
+        "altitude": optional(Q("m", lo=0.0, lo_open=True, display="km")),
+        "semi_major_axis": optional(Q("m", lo=R_EARTH, lo_open=True, display="km")),
+        "perigee_altitude": optional(Q("m", lo=0.0, lo_open=True, display="km")),
+        "apogee_altitude": optional(Q("m", lo=0.0, lo_open=True, display="km")),
+        "eccentricity": default(Q("", lo=0.0, hi=1.0, hi_open=True), 0.0),
+        "inclination": required(Q(lo=0.0, hi=math.pi, **ANGLE)),
+        "raan": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
+        "argument_of_perigee": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
+        "true_anomaly": optional(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE)),
+        "argument_of_latitude": optional(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE)),
+        "gravitational_parameter": default(Q("m**3/s**2", lo=0.0, lo_open=True), MU_EARTH),
+    },
+    check=_check_orbit,
+)
+
+ENVIRONMENT = Section(
+    {
+        "magnetic_field": default(Choice(("igrf", "dipole", "centred_dipole", "none")), "igrf"),
+        "shadow": default(Choice(("cylindrical", "conical")), "cylindrical"),
+        "atmosphere": default(Choice(("exponential",)), "exponential"),
+        "corotating_atmosphere": default(Flag(), True),
+        "solar_constant": default(Q("W/m**2", lo=0.0), SOLAR_CONSTANT),
+        "solar_pressure": optional(Q("Pa", lo=0.0)),
+    }
+)
+
+
+def _check_inertia(path: str, sc: dict[str, Any]) -> None:
+    inertia = sc["inertia"]
+    if not np.allclose(inertia, inertia.T, rtol=1e-12, atol=0.0):
+        raise ScenarioError(path + ".inertia", "must be symmetric")
+    principal = np.linalg.eigvalsh(inertia)
+    if principal[0] <= 0.0:
+        raise ScenarioError(
+            path + ".inertia", f"must be positive definite (principal moments {principal.tolist()} kg m^2)"
+        )
+    a, b, c = principal
+    if a + b < c * (1.0 - 1e-12):
+        raise ScenarioError(
+            path + ".inertia",
+            f"principal moments {principal.tolist()} kg m^2 break the triangle inequality "
+            "(each must be at most the sum of the other two)",
+        )
+
+
+INITIAL = Section(
+    {
+        "spin_rate": required(Q("rad/s", display="rpm")),
+        "tilt_from_orbit_normal": default(Q(lo=0.0, hi=math.pi, **ANGLE), 0.0),
+        "tilt_azimuth": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
+        "cone_angle": default(Q(lo=0.0, hi=math.pi / 2, hi_open=True, **ANGLE), 0.0),
+        "spin_phase": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
+    },
+    doc="Spin axis body +y: tilted from the orbit normal at the epoch by tilt_from_orbit_normal "
+    "toward tilt_azimuth (0 = the radial direction, 90 deg = along-track); the angular momentum "
+    "makes cone_angle with the spin axis (nutation).",
+)
+
+SPACECRAFT = Section(
+    {
+        "inertia": required(Arr("kg*m**2", (3, 3))),
+        "initial": required(INITIAL),
+    },
+    check=_check_inertia,
+)
+
+TORQUES = Named(
+    {
+        "residual_magnetic": Section(
+            {
+                "moment": required(Arr("A*m**2", (3,))),
+                "dark_change": default(Arr("A*m**2", (3,)), [0, 0, 0]),
+            },
+            doc="T = M x B (seed 000, Eq. 1); in Earth's shadow the moment is moment + dark_change.",
+        ),
+        "eddy_current": Section(
+            {
+                "model": default(Choice(("sphere", "three_coefficient")), "sphere"),
+                "k": optional(Q("N*m*s/T**2", lo=0.0)),
+                "p": optional(Arr("N*m*s/T**2", (3,))),
+            },
+            check=lambda path, d: _check_eddy(path, d),
+            doc="sphere: K (w x B) x B (Eq. 2); three_coefficient: Eq. (4) with p1..p3.",
+        ),
+        "gravity_gradient": Section({}, doc="3 mu/R^3 r x (I r) (seed 000, Eq. 9), full inertia."),
+    }
+)
+
+
+def _check_eddy(path: str, d: dict[str, Any]) -> None:
+    if d["model"] == "sphere" and d["k"] is None:
+        raise ScenarioError(path + ".k", "missing (required by model: sphere)")
+    if d["model"] == "three_coefficient" and d["p"] is None:
+        raise ScenarioError(path + ".p", "missing (required by model: three_coefficient)")
+
+
+PLANT = Section(
+    {
+        "torque_hold": default(Choice(("linear", "zoh")), "linear"),
+        "input_timeout": default(Q("s", lo=0.0, lo_open=True), 20.0),
+    }
+)
+
+RECORDER = Section(
+    {
+        "enabled": default(Flag(), True),
+        "chunk_size": default(Int(lo=4096, hi=1 << 30), 262144),
+    }
+)
+
+
+def _check_top(path: str, d: dict[str, Any]) -> None:
+    if d["step"] > d["duration"]:
+        raise ScenarioError("step", f"{d['step']} s is larger than the duration {d['duration']} s")
+    step_ns = round(d["step"] * 1e9)
+    if step_ns < 1000:
+        raise ScenarioError("step", "must be at least 1 microsecond")
+    if d["integration_step"] is not None:
+        sub = d["step"] / d["integration_step"]
+        if d["integration_step"] > d["step"] or abs(sub - round(sub)) > 1e-9 * sub:
+            raise ScenarioError(
+                "integration_step", "must divide step into a whole number of integration steps"
+            )
+
+
+TOP = Section(
+    {
+        "name": required(Text()),
+        "description": default(Text(), ""),
+        "epoch": required(Text()),
+        "duration": required(Q("s", lo=0.0, lo_open=True, hi=365 * 86400.0)),
+        "step": required(Q("s", lo=0.0, lo_open=True)),
+        "integration_step": optional(Q("s", lo=0.0, lo_open=True)),
+        "seed": default(Int(lo=0, hi=2**63 - 1), 0),
+        "orbit": required(ORBIT),
+        "environment": default(ENVIRONMENT, {}),
+        "spacecraft": required(SPACECRAFT),
+        "torques": default(TORQUES, {}),
+        "plant": default(PLANT, {}),
+        "recorder": default(RECORDER, {}),
+    },
+    check=_check_top,
+)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario, SI throughout."""
+
+    name: str
+    description: str
+    epoch: str
+    duration: float
+    step: float
+    integration_substeps: int
+    seed: int
+    orbit: dict[str, Any]
+    environment: dict[str, Any]
+    spacecraft: dict[str, Any]
+    torques: dict[str, dict[str, Any]]
+    plant: dict[str, Any]
+    recorder: dict[str, Any]
+    source_text: str = ""
+    path: str = ""
+    raw: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def step_ns(self) -> int:
+        return round(self.step * 1e9)
+
+    @property
+    def steps(self) -> int:
+        """Number of exchange steps (intervals) in the run."""
+        return int(math.floor(self.duration * 1e9 / self.step_ns + 1e-9))
+
+    @property
+    def end_ns(self) -> int:
+        return self.steps * self.step_ns
+
+    def with_overrides(self, **changes: Any) -> "Scenario":
+        """A copy with top-level raw fields replaced (re-validated), e.g. ``duration="60 s"``."""
+        raw = dict(self.raw)
+        raw.update(changes)
+        return from_dict(raw, source_text=self.source_text, path=self.path)
+
+
+def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenario:
+    d = TOP.parse("", data)
+    if d["epoch"]:
+        _check_epoch(d["epoch"])
+    step = d["step"]
+    integ = d["integration_step"] or step
+    substeps = max(1, round(step / integ))
+    return Scenario(
+        name=d["name"],
+        description=d["description"],
+        epoch=d["epoch"],
+        duration=d["duration"],
+        step=step,
+        integration_substeps=substeps,
+        seed=d["seed"],
+        orbit=d["orbit"],
+        environment=d["environment"],
+        spacecraft=d["spacecraft"],
+        torques=d["torques"],
+        plant=d["plant"],
+        recorder=d["recorder"],
+        source_text=source_text,
+        path=path,
+        raw=dict(data) if isinstance(data, dict) else {},
+    )
+
+
+def _check_epoch(text: str) -> None:
+    from datetime import datetime
+
+    try:
+        datetime.fromisoformat(text.replace("Z", "+00:00"))
+    except ValueError:
+        raise ScenarioError("epoch", f"{text!r} is not an ISO-8601 UTC time like 2026-03-21T03:00:00Z") from None
+
+
+def load(path: str | Path) -> Scenario:
+    """Read and validate a scenario file."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise ScenarioError("", f"cannot read scenario {p}: {exc.strerror}") from None
+    return loads(text, path=str(p))
+
+
+def loads(text: str, *, path: str = "") -> Scenario:
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ScenarioError("", f"not valid YAML{where}") from None
+    if not isinstance(data, dict):
+        raise ScenarioError("", "a scenario is a YAML mapping (name, epoch, duration, step, orbit, ...)")
+    return from_dict(data, source_text=text, path=path)
