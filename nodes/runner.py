@@ -94,7 +94,7 @@ def _progress(total_s: float, enabled: bool) -> Any:
         return None
     from tqdm import tqdm
 
-    return tqdm(total=round(total_s, 1), unit="sim s", dynamic_ncols=True, file=sys.stderr, leave=False)
+    return tqdm(total=round(total_s, 1), unit="sim s", dynamic_ncols=True, file=sys.stderr, leave=False, disable=None)
 
 
 def run(

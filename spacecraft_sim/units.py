@@ -56,7 +56,7 @@ def to_si(value: object, unit: str) -> float | np.ndarray:
     if isinstance(value, bool):
         raise UnitError(f"expected a quantity in {unit or 'no unit'}, got a boolean")
     if isinstance(value, (int, float)):
-        if target.dimensionless or value == 0:
+        if not unit or value == 0:
             return float(value)
         raise UnitError(f"{value!r} has no unit; write it with one, e.g. '{value} {_example(unit)}'")
     if isinstance(value, str):
@@ -66,6 +66,8 @@ def to_si(value: object, unit: str) -> float | np.ndarray:
             raise UnitError(f"cannot read {value!r} as a quantity ({exc.__class__.__name__})") from None
         if not isinstance(q, pint.Quantity):
             q = ureg.Quantity(float(q))
+        if unit and q.unitless and q.magnitude != 0:
+            raise UnitError(f"{value!r} has no unit; write it with one, e.g. '{q.magnitude} {_example(unit)}'")
         try:
             mag = q.to(target).magnitude
         except pint.DimensionalityError:

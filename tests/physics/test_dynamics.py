@@ -1,0 +1,80 @@
+"""Rigid body: conservation laws and the closed-form torque-free axisymmetric motion."""
+
+import numpy as np
+import pytest
+
+from spacecraft_sim import quaternion as quat
+from spacecraft_sim.constants import ARCSEC, RPM, SLUG_FT2
+from spacecraft_sim.dynamics import AxisymmetricFreeMotion, RigidBody, constant_torque, linear_torque, state
+
+ARRS_INERTIA = np.diag([54.2, 65.0, 54.2]) * SLUG_FT2
+ZERO = constant_torque([0.0, 0.0, 0.0])
+
+
+def test_torque_free_full_tensor_conserves_momentum_and_energy_over_45_minutes():
+    """Inertial angular momentum and energy conserved to 1e-9 relative over 45 min at 0.1 s."""
+    inertia = ARRS_INERTIA.copy()
+    inertia[0, 1] = inertia[1, 0] = 0.4
+    inertia[0, 2] = inertia[2, 0] = -0.3
+    inertia[1, 2] = inertia[2, 1] = 0.2
+    body = RigidBody(inertia)
+    x = state(quat.from_axis_angle([1, 2, 3], 0.4), [0.01, 3 * RPM, 0.004])
+    h0, e0 = body.angular_momentum_inertial(x), body.kinetic_energy(x)
+    for _ in range(27000):
+        x = body.rk4_step(x, 0.1, ZERO)
+    h1, e1 = body.angular_momentum_inertial(x), body.kinetic_energy(x)
+    assert np.linalg.norm(h1 - h0) / np.linalg.norm(h0) < 1e-9
+    assert abs(e1 - e0) / e0 < 1e-9
+
+
+def test_axisymmetric_nutation_matches_closed_form():
+    """ARRS inertia, 0.61 deg cone: body rates and the coning of the spin axis about H."""
+    it, ia = ARRS_INERTIA[0, 0], ARRS_INERTIA[1, 1]
+    wy = 3 * RPM
+    wx = np.tan(0.61 * np.pi / 180) * ia * wy / it
+    omega0 = np.array([wx, wy, 0.0])
+    free = AxisymmetricFreeMotion(it, ia, omega0)
+    body = RigidBody(ARRS_INERTIA)
+    x = state([1, 0, 0, 0], omega0)
+    h = body.angular_momentum_inertial(x)
+    h_hat = h / np.linalg.norm(h)
+    worst_rate, worst_cone = 0.0, 0.0
+    dt, n = 0.1, 6000
+    for k in range(1, n + 1):
+        x = body.rk4_step(x, dt, ZERO)
+        if k % 100 == 0:
+            worst_rate = max(worst_rate, np.max(np.abs(x[4:] - free.body_rate(k * dt))))
+            spin_axis = quat.rotate(x[:4], [0, 1, 0])
+            cone = np.arccos(np.clip(spin_axis @ h_hat, -1, 1))
+            worst_cone = max(worst_cone, abs(cone - free.nutation_angle()))
+    assert worst_rate < 1e-10  # rad/s
+    assert worst_cone < 1e-3 * ARCSEC
+    # The spin axis precesses about H at |H| / I_t: compare its azimuth after 600 s.
+    e1 = np.cross(h_hat, [0, 0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(h_hat, e1)
+    y0 = quat.rotate([1, 0, 0, 0], [0, 1, 0])
+    y1 = quat.rotate(x[:4], [0, 1, 0])
+    az0, az1 = np.arctan2(y0 @ e2, y0 @ e1), np.arctan2(y1 @ e2, y1 @ e1)
+    expected = quat.wrap_angle(az0 + free.precession_rate() * n * dt)
+    assert abs(quat.wrap_angle(az1 - expected)) < 0.01 * ARCSEC / np.sin(free.nutation_angle())
+
+
+def test_constant_torque_about_spin_axis_spins_up_linearly():
+    body = RigidBody(ARRS_INERTIA)
+    x = state([1, 0, 0, 0], [0, 3 * RPM, 0])
+    torque = np.array([0.0, 1e-5, 0.0])
+    x = body.propagate(x, 100.0, 1000, constant_torque(torque))
+    assert x[5] == pytest.approx(3 * RPM + 1e-5 * 100.0 / ARRS_INERTIA[1, 1], rel=1e-12)
+
+
+def test_linear_hold_is_second_order():
+    """Extrapolating the torque linearly across a step halves the error order of the coupling."""
+    previous, current = np.array([0.0, 1.0, 0.0]), np.array([0.0, 2.0, 0.0])
+    fn = linear_torque(previous, current, 0.5)
+    assert np.allclose(fn(0.25), [0.0, 2.5, 0.0])
+
+
+def test_rejects_non_symmetric_inertia():
+    with pytest.raises(ValueError):
+        RigidBody(np.array([[1.0, 0.1, 0], [0, 1, 0], [0, 0, 1]]))

@@ -1,0 +1,131 @@
+"""Scenario loading: the paper's units convert once to SI; each bad input gets one clear error."""
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from spacecraft_sim import scenario as sc
+from spacecraft_sim.constants import DEG, FT_LBF, GAUSS, RPM, SLUG_FT2
+from spacecraft_sim.initial import initial_state, orbit_elements
+from spacecraft_sim import quaternion as quat
+
+ROOT = Path(__file__).resolve().parents[2]
+ARRS = ROOT / "scenarios" / "arrs.yaml"
+
+
+def arrs_dict():
+    return yaml.safe_load(ARRS.read_text())
+
+
+def test_arrs_scenario_converts_the_papers_units():
+    s = sc.load(ARRS)
+    assert s.spacecraft["inertia"][1, 1] == pytest.approx(65 * SLUG_FT2, rel=1e-12)
+    assert s.torques["residual_magnetic"]["moment"][0] == pytest.approx(5.170856e-6 * FT_LBF / GAUSS, rel=1e-12)
+    assert s.torques["eddy_current"]["k"] == pytest.approx(6.226e-6 * FT_LBF / GAUSS**2, rel=1e-12)
+    assert s.orbit["inclination"] == pytest.approx(97.38 * DEG)
+    assert s.spacecraft["initial"]["spin_rate"] == pytest.approx(3 * RPM)
+    assert s.steps == 27000 and s.step_ns == 100_000_000
+
+
+def test_arrs_initial_attitude_has_the_papers_tilt_and_cone():
+    s = sc.load(ARRS)
+    q0, w0 = initial_state(s)
+    from spacecraft_sim.orbit import elements_to_state
+
+    r, v = elements_to_state(orbit_elements(s.orbit), s.orbit["gravitational_parameter"])
+    n = np.cross(r, v) / np.linalg.norm(np.cross(r, v))
+    spin_axis = quat.rotate(q0, [0, 1, 0])
+    assert np.degrees(np.arccos(spin_axis @ n)) == pytest.approx(7.5, abs=1e-9)
+    inertia = s.spacecraft["inertia"]
+    h_body = inertia @ w0
+    cone = np.degrees(np.arccos(h_body[1] / np.linalg.norm(h_body)))
+    assert cone == pytest.approx(0.61, abs=1e-9)
+    assert w0[1] == pytest.approx(3 * RPM)
+
+
+def mutate(path, value):
+    d = arrs_dict()
+    node = d
+    keys = path.split(".")
+    for k in keys[:-1]:
+        node = node[k]
+    if value is DELETE:
+        del node[keys[-1]]
+    else:
+        node[keys[-1]] = value
+    return d
+
+
+DELETE = object()
+
+# (field changed, new value, the field the error must name, a phrase it must contain)
+REJECTED = [
+    ("orbit.inclination", "97 kg", "orbit.inclination", "not convertible"),
+    ("orbit.inclination", 97.38, "orbit.inclination", "has no unit"),
+    ("orbit.eccentricity", 1.2, "orbit.eccentricity", "out of range"),
+    ("orbit.altitude", "-100 km", "orbit.altitude", "out of range"),
+    ("orbit.bogus", 1, "orbit.bogus", "unknown key"),
+    ("orbit.inclination", DELETE, "orbit.inclination", "missing"),
+    ("duration", "lots", "duration", "cannot read"),
+    ("step", "2 h", "step", "larger than the duration"),
+    ("integration_step", "0.03 s", "integration_step", "whole number"),
+    ("spacecraft.inertia", {"value": [[1, 0, 0], [0, -2, 0], [0, 0, 1]], "unit": "kg*m^2"}, "spacecraft.inertia", "positive definite"),
+    ("spacecraft.inertia", {"value": [[1, 0, 0], [0, 1, 0], [0, 0, 5]], "unit": "kg*m^2"}, "spacecraft.inertia", "triangle"),
+    ("spacecraft.inertia", {"value": [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]], "unit": "kg*m^2"}, "spacecraft.inertia", "symmetric"),
+    ("torques.eddy_current.model", "cube", "torques.eddy_current.model", "not one of"),
+    ("torques.warp_drive", {}, "torques.warp_drive", "unknown key"),
+    ("epoch", "yesterday", "epoch", "ISO-8601"),
+    ("environment.magnetic_field", "igrf99", "environment.magnetic_field", "not one of"),
+]
+
+
+@pytest.mark.parametrize("field,value,named,phrase", REJECTED, ids=[f"{r[0]}={r[1]!r}"[:60] for r in REJECTED])
+def test_bad_scenario_gets_one_clear_error(field, value, named, phrase):
+    with pytest.raises(sc.ScenarioError) as info:
+        sc.from_dict(mutate(field, value))
+    assert info.value.path == named
+    assert phrase in str(info.value)
+
+
+def test_orbit_below_the_surface_is_rejected():
+    d = arrs_dict()
+    d["orbit"] = {"semi_major_axis": "7000 km", "eccentricity": 0.2, "inclination": "10 deg"}
+    with pytest.raises(sc.ScenarioError, match="below Earth's surface") as info:
+        sc.from_dict(d)
+    assert info.value.path == "orbit.semi_major_axis"
+
+
+def test_bad_yaml_names_the_line(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text("name: x\norbit: [unclosed\n")
+    with pytest.raises(sc.ScenarioError, match="line"):
+        sc.load(p)
+
+
+json_values = st.recursive(
+    st.none() | st.booleans() | st.integers(-10**6, 10**6) | st.floats(allow_nan=True) | st.text(max_size=12),
+    lambda children: st.lists(children, max_size=4) | st.dictionaries(st.text(max_size=8), children, max_size=4),
+    max_leaves=12,
+)
+paths = st.sampled_from(
+    ["name", "epoch", "duration", "step", "integration_step", "seed", "orbit.altitude", "orbit.inclination",
+     "orbit.eccentricity", "orbit.raan", "spacecraft.inertia", "spacecraft.initial.spin_rate",
+     "spacecraft.initial.cone_angle", "torques.residual_magnetic.moment", "torques.eddy_current.k",
+     "torques.eddy_current.model", "environment.shadow", "plant.input_timeout", "recorder", "torques", "orbit"]
+)
+
+
+@given(paths, json_values)
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_validator_never_crashes_on_generated_input(path, value):
+    """Any value anywhere: either a valid scenario or a ScenarioError -- never another exception."""
+    d = mutate(path, copy.deepcopy(value))
+    try:
+        sc.from_dict(d)
+    except sc.ScenarioError as exc:
+        assert exc.path == "" or exc.path.split(".")[0] in d or exc.path in ("step", "integration_step")
