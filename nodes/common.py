@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from spacecraft_sim.bag.qos import qos_profile_dict
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 DEPTH = 200
@@ -25,12 +26,8 @@ DATA_QOS = QoSProfile(
 """Reliable, transient-local, depth 200: a subscriber that matches late (start-up, a node started
 by hand) still receives the samples it missed; nothing is dropped while the lock-step holds."""
 
-QOS_DICT = {
-    "history": "keep_last",
-    "depth": DEPTH,
-    "reliability": "reliable",
-    "durability": "transient_local",
-}
+QOS_DICT = qos_profile_dict(reliability="reliable", durability="transient_local", history="keep_last", depth=DEPTH)
+"""The same profile as rosbag2 writes it in a bag's ``offered_qos_profiles``."""
 
 
 def stamp_ns(stamp: Any) -> int:

@@ -12,6 +12,7 @@ from typing import Any
 
 from spacecraft_sim.initial import initial_state, orbit_elements
 from spacecraft_sim.scenario import Scenario
+from spacecraft_sim.torques import source_params
 
 from . import topics
 
@@ -73,20 +74,9 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             },
         )
     ]
-    for source, cfg in scenario.torques.items():
+    for source in scenario.torques:
         module, cls = TORQUE_NODES[source]
-        params: dict[str, Any] = {}
-        if source == "residual_magnetic":
-            params = {"moment": cfg["moment"].tolist(), "dark_change": cfg["dark_change"].tolist()}
-        elif source == "eddy_current":
-            params = {
-                "model": cfg["model"],
-                "k": float(cfg["k"] or 0.0),
-                "p": [float(x) for x in (cfg["p"] if cfg["p"] is not None else [0.0, 0.0, 0.0])],
-            }
-        elif source == "gravity_gradient":
-            params = {"gravitational_parameter": mu, "inertia": inertia}
-        specs.append(NodeSpec(f"torque_{source}", module, cls, params))
+        specs.append(NodeSpec(f"torque_{source}", module, cls, source_params(source, scenario)))
     recording = bag is not None and scenario.recorder["enabled"]
     specs.append(
         NodeSpec(

@@ -1,35 +1,68 @@
 """The shape every torque node shares: wait for a step's stamped inputs, call one model, publish.
 
 A torque node subscribes to ``/plant/state`` and the ``/env/*`` topics its model needs; when it
-holds all of them for one stamp it publishes ``/torque/<source>`` (``geometry_msgs/WrenchStamped``,
-frame ``body``, N m) with that stamp.  The plant integrates a step only when every torque for that
-step has arrived.
+holds all of them for one stamp it calls the model (:func:`spacecraft_sim.torques.build_source`,
+the same function the plain loop calls) and publishes ``/torque/<source>``
+(``geometry_msgs/WrenchStamped``, frame ``body``, N m) with that stamp.
 """
 
 from __future__ import annotations
 
+from types import SimpleNamespace
 from typing import Any
 
-import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+
+from spacecraft_sim.torques import build_source
 
 from . import topics
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 
+FIELD_TOPIC = {
+    "r": topics.ORBIT,
+    "v": topics.ORBIT,
+    "b_eci": topics.MAGNETIC_FIELD,
+    "sun_direction": topics.SUN_DIRECTION,
+    "solar_pressure": topics.SOLAR_PRESSURE,
+    "air_velocity": topics.AIR_VELOCITY,
+    "dynamic_pressure": topics.DYNAMIC_PRESSURE,
+}
+"""Environment field -> the topic that carries it."""
+
+
+def environment_from_messages(msgs: dict[str, Any]) -> SimpleNamespace:
+    """The environment at one stamp, rebuilt from whichever ``/env/*`` messages are present."""
+    env = SimpleNamespace()
+    if topics.ORBIT in msgs:
+        env.r = vec(msgs[topics.ORBIT].pose.pose.position)
+        env.v = vec(msgs[topics.ORBIT].twist.twist.linear)
+    if topics.MAGNETIC_FIELD in msgs:
+        env.b_eci = vec(msgs[topics.MAGNETIC_FIELD].magnetic_field)
+    if topics.SUN_DIRECTION in msgs:
+        env.sun_direction = vec(msgs[topics.SUN_DIRECTION].vector)
+    if topics.SOLAR_PRESSURE in msgs:
+        env.solar_pressure = msgs[topics.SOLAR_PRESSURE].fluid_pressure
+    if topics.AIR_VELOCITY in msgs:
+        env.air_velocity = vec(msgs[topics.AIR_VELOCITY].vector)
+    if topics.DYNAMIC_PRESSURE in msgs:
+        env.dynamic_pressure = msgs[topics.DYNAMIC_PRESSURE].fluid_pressure
+    return env
+
 
 class TorqueNode(SimNode):
     source: str = ""
-    env_inputs: tuple[str, ...] = ()
     defaults: dict[str, Any] = {}
 
     def __init__(self, **kwargs: Any):
         super().__init__(f"torque_{self.source}", self.defaults, **kwargs)
+        self.model = build_source(self.source, {k: self.param(k) for k in self.defaults})
+        env_topics = tuple(dict.fromkeys(FIELD_TOPIC[f] for f in self.model.needs))
         self.topic = topics.torque(self.source)
         self.pub = self.create_publisher(WrenchStamped, self.topic, DATA_QOS)
-        self.inputs = StampedInputs((topics.STATE, *self.env_inputs))
+        self.inputs = StampedInputs((topics.STATE, *env_topics))
         self.create_subscription(Odometry, topics.STATE, lambda m: self.on_input(topics.STATE, m), DATA_QOS)
-        for topic in self.env_inputs:
+        for topic in env_topics:
             cls = message_class(topics.ENVIRONMENT_TOPICS[topic])
             self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
         self.published = 0
@@ -40,13 +73,10 @@ class TorqueNode(SimNode):
             state = msgs[topics.STATE]
             q = quat_from_msg(state.pose.pose.orientation)
             omega = vec(state.twist.twist.angular)
-            torque = self.compute(t_ns, q, omega, msgs)
+            torque = self.model.torque(q, omega, environment_from_messages(msgs))
             out = WrenchStamped()
             set_stamp(out.header.stamp, t_ns)
             out.header.frame_id = "body"
             set_vec(out.wrench.torque, torque)
             self.pub.publish(out)
             self.published += 1
-
-    def compute(self, t_ns: int, q: np.ndarray, omega: np.ndarray, msgs: dict[str, Any]) -> np.ndarray:
-        raise NotImplementedError

@@ -1,0 +1,102 @@
+"""Torque sources: one pure model per source, built from its scenario parameters (SI).
+
+``build_source(name, params)`` returns a :class:`TorqueSource` whose ``torque(q, omega, env)``
+gives the body-frame torque (N m) from the attitude quaternion (body to eci), the body rate and
+the environment at that time (an :class:`~spacecraft_sim.environment.EnvironmentSample` of one
+time, or anything with the same attributes).  The ROS torque nodes and the plain loop of
+:mod:`spacecraft_sim.simulate` call the very same function, so the node graph and the loop agree
+to the bit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import quaternion as quat
+from .eddy_current import eddy_sphere_torque, eddy_three_coefficient_torque
+from .gravity_gradient import gravity_gradient_torque
+from .residual_magnetic import residual_magnetic_torque
+
+ENV_FIELDS = ("r", "v", "b_eci", "sun_direction", "solar_pressure", "air_velocity", "dynamic_pressure")
+
+
+@dataclass(frozen=True)
+class TorqueSource:
+    name: str
+    needs: tuple[str, ...]
+    """Environment fields the model reads (a subset of ``ENV_FIELDS``)."""
+    torque: Callable[[np.ndarray, np.ndarray, Any], np.ndarray]
+
+
+def _residual_magnetic(p: dict[str, Any]) -> TorqueSource:
+    moment = np.asarray(p["moment"], dtype=float)
+    dark = moment + np.asarray(p.get("dark_change", (0.0, 0.0, 0.0)), dtype=float)
+
+    def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        b_body = quat.rotate_inverse(q, env.b_eci)
+        # Sunlit when the solar pressure is positive: the moment is the sunlit one, else + dark_change.
+        return residual_magnetic_torque(moment if env.solar_pressure > 0.0 else dark, b_body)
+
+    return TorqueSource("residual_magnetic", ("b_eci", "solar_pressure"), torque)
+
+
+def _eddy_current(p: dict[str, Any]) -> TorqueSource:
+    model = p.get("model", "sphere")
+    if model == "sphere":
+        k = float(p["k"])
+
+        def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+            return eddy_sphere_torque(k, omega, quat.rotate_inverse(q, env.b_eci))
+
+    elif model == "three_coefficient":
+        coeffs = np.asarray(p["p"], dtype=float)
+
+        def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+            return eddy_three_coefficient_torque(coeffs, omega, quat.rotate_inverse(q, env.b_eci))
+
+    else:
+        raise ValueError(f"eddy_current model must be sphere or three_coefficient, got {model!r}")
+    return TorqueSource("eddy_current", ("b_eci",), torque)
+
+
+def _gravity_gradient(p: dict[str, Any]) -> TorqueSource:
+    mu = float(p["gravitational_parameter"])
+    inertia = np.asarray(p["inertia"], dtype=float).reshape(3, 3)
+
+    def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        return gravity_gradient_torque(mu, quat.rotate_inverse(q, env.r), inertia)
+
+    return TorqueSource("gravity_gradient", ("r",), torque)
+
+
+BUILDERS: dict[str, Callable[[dict[str, Any]], TorqueSource]] = {
+    "residual_magnetic": _residual_magnetic,
+    "eddy_current": _eddy_current,
+    "gravity_gradient": _gravity_gradient,
+}
+
+
+def build_source(name: str, params: dict[str, Any]) -> TorqueSource:
+    try:
+        builder = BUILDERS[name]
+    except KeyError:
+        raise ValueError(f"unknown torque source {name!r} (known: {', '.join(BUILDERS)})") from None
+    return builder(params)
+
+
+def source_params(name: str, scenario: Any) -> dict[str, Any]:
+    """The SI parameters of source ``name`` in a loaded scenario (what its node is given)."""
+    cfg = dict(scenario.torques[name])
+    out: dict[str, Any] = {}
+    for key, value in cfg.items():
+        if value is None:
+            continue
+        out[key] = [float(x) for x in np.ravel(value)] if isinstance(value, np.ndarray) else value
+    if name == "gravity_gradient":
+        out["gravitational_parameter"] = float(scenario.orbit["gravitational_parameter"])
+        out["inertia"] = [float(x) for x in scenario.spacecraft["inertia"].ravel()]
+    return out
