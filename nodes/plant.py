@@ -168,7 +168,7 @@ class PlantNode(SimNode):
             total = np.zeros(3)
             for s in self.sources:
                 total = total + have[s]
-            del self.torques[self.t_ns]
+            self.torques.pop(self.t_ns, None)
             dt = self.step_ns * 1e-9
             if self.hold == "linear" and self.previous_torque is not None:
                 fn = linear_torque(self.previous_torque, total, dt)

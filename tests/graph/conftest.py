@@ -1,0 +1,56 @@
+"""Node-graph tests: each run takes a ROS domain of its own (lock files) and discovers on
+localhost only, and every wait has a timeout."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+ARRS = ROOT / "scenarios" / "arrs.yaml"
+
+
+def cli(*args: str, timeout: float = 300, **kw):
+    """Run ``spacecraft-sim`` in a child process (its own domain is taken by the runner)."""
+    env = dict(os.environ)
+    env.pop("ROS_DOMAIN_ID", None)
+    return subprocess.run(
+        [sys.executable, "-m", "spacecraft_sim_nodes.cli", *args],
+        capture_output=True, text=True, timeout=timeout, env=env, cwd=kw.pop("cwd", None), **kw,
+    )
+
+
+def short_scenario(tmp_path: Path, duration: str = "20 s", **changes) -> Path:
+    import yaml
+
+    d = yaml.safe_load(ARRS.read_text())
+    d["duration"] = duration
+    for dotted, value in changes.items():
+        node = d
+        keys = dotted.split("__")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    p = tmp_path / "scenario.yaml"
+    p.write_text(yaml.safe_dump(d))
+    return p
+
+
+def read_bag(path: Path) -> dict[str, list]:
+    """Every message of a bag, decoded by rosbags with only the schemas embedded in the file."""
+    from rosbags.highlevel import AnyReader
+
+    out: dict[str, list] = {}
+    with AnyReader([path]) as reader:
+        for con, ts, raw in reader.messages():
+            out.setdefault(con.topic, []).append((ts, reader.deserialize(raw, con.msgtype)))
+    return out
+
+
+@pytest.fixture
+def scenario_file(tmp_path):
+    return short_scenario(tmp_path)

@@ -1,0 +1,86 @@
+"""Faults: SIGINT leaves a finished bag; a killed torque node stops the run, named, in time."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import psutil
+import pytest
+
+from .conftest import read_bag, short_scenario
+
+
+def _start(args, tmp_path):
+    env = dict(os.environ)
+    env.pop("ROS_DOMAIN_ID", None)
+    return subprocess.Popen(
+        [sys.executable, "-m", "spacecraft_sim_nodes.cli", *args],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=str(tmp_path),
+    )
+
+
+def _wait_for_steps(bag, minimum, timeout=60.0):
+    """Wait until the recorder has flushed some chunks (the .mcap grows)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        files = list(bag.glob("*.mcap"))
+        if files and files[0].stat().st_size > minimum:
+            return
+        time.sleep(0.2)
+    raise AssertionError(f"the bag {bag} did not grow past {minimum} bytes within {timeout} s")
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("layout", ["single", "multi"])
+def test_sigint_finishes_the_bag(tmp_path, layout):
+    path = short_scenario(tmp_path, "45 min")
+    bag = tmp_path / "bag"
+    proc = _start(["run", str(path), "--bag", str(bag), "--layout", layout, "--no-progress"], tmp_path)
+    try:
+        _wait_for_steps(bag, 600_000)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert "stopped by SIGINT" in out
+    assert (bag / "metadata.yaml").exists()
+    data = read_bag(bag)
+    n = len(data["/plant/state"])
+    assert n > 100
+    stamps = sorted(ts for ts, _ in data["/plant/state"])
+    assert stamps == [k * 100_000_000 for k in range(n)]  # no gap before the stop
+
+
+@pytest.mark.ros
+def test_killed_torque_node_stops_the_run_naming_it(tmp_path):
+    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
+    bag = tmp_path / "bag"
+    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
+    try:
+        _wait_for_steps(bag, 600_000)
+        me = psutil.Process(proc.pid)
+        victims = [c for c in me.children(recursive=True) if "torque_eddy_current" in " ".join(c.cmdline())]
+        assert victims, "the eddy-current node process was not found"
+        children = me.children(recursive=True)
+        victims[0].kill()
+        killed_at = time.monotonic()
+        out, err = proc.communicate(timeout=60)
+        elapsed = time.monotonic() - killed_at
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1
+    assert "torque_eddy_current" in out
+    assert elapsed < 3.0 + 15.0  # the input timeout plus shutdown
+    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+    data = read_bag(bag)
+    n = len(data["/plant/state"])
+    assert n > 100
+    eddy = sorted(ts for ts, _ in data["/torque/eddy_current"])
+    assert eddy == [k * 100_000_000 for k in range(len(eddy))]  # every step before the kill

@@ -1,0 +1,82 @@
+"""The whole graph, headless: the bag it records, and the same numbers as the plain loop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from spacecraft_sim import scenario as sc
+from spacecraft_sim.simulate import simulate
+
+from .conftest import cli, read_bag, short_scenario
+
+EXPECTED_TOPICS = {
+    "/clock", "/plant/state", "/env/orbit", "/env/magnetic_field", "/env/sun_direction",
+    "/env/solar_pressure", "/env/air_velocity", "/env/dynamic_pressure",
+    "/torque/residual_magnetic", "/torque/eddy_current", "/torque/gravity_gradient",
+}
+
+
+def _state_arrays(bag):
+    msgs = bag["/plant/state"]
+    t = np.array([ts for ts, _ in msgs]) * 1e-9
+    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                   m.pose.pose.orientation.z] for _, m in msgs])
+    w = np.array([[m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z] for _, m in msgs])
+    return t, q, w
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("layout", ["single", "multi"])
+def test_bag_holds_one_message_per_step_and_equals_the_plain_loop(tmp_path, layout):
+    path = short_scenario(tmp_path, "20 s")
+    bag = tmp_path / "bag"
+    res = cli("run", str(path), "--bag", str(bag), "--layout", layout, "--no-progress")
+    assert res.returncode == 0, res.stderr + res.stdout
+    assert "real-time factor" in res.stdout
+    data = read_bag(bag)
+    assert set(data) == EXPECTED_TOPICS
+    for topic, msgs in data.items():
+        stamps = sorted(ts for ts, _ in msgs)
+        assert stamps == [k * 100_000_000 for k in range(201)], topic  # one per step, t_0 .. t_200
+    # The recorded trajectory is the plain loop's, to the bit: same functions, same inputs.
+    ref = simulate(sc.load(path))
+    t, q, w = _state_arrays(data)
+    assert np.allclose(t, ref.t, rtol=0, atol=1e-9)
+    assert np.max(np.abs(q - ref.q)) == 0.0
+    assert np.max(np.abs(w - ref.omega)) == 0.0
+    tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data["/torque/eddy_current"]])
+    assert np.max(np.abs(tau - ref.torques["eddy_current"])) == 0.0
+
+
+@pytest.mark.ros
+def test_untorqued_run_conserves_momentum_in_the_bag(tmp_path):
+    """No torque source: the recorded attitude/rates keep H (inertial) and energy to 1e-9."""
+    import yaml
+
+    path = short_scenario(tmp_path, "120 s")
+    d = yaml.safe_load(path.read_text())
+    d["torques"] = {}
+    path.write_text(yaml.safe_dump(d))
+    bag = tmp_path / "bag"
+    res = cli("run", str(path), "--bag", str(bag), "--no-progress")
+    assert res.returncode == 0, res.stderr
+    s = sc.load(path)
+    inertia = s.spacecraft["inertia"]
+    from spacecraft_sim import quaternion as quat
+
+    _, q, w = _state_arrays(read_bag(bag))
+    h = np.array([quat.rotate(qi, inertia @ wi) for qi, wi in zip(q, w)])
+    e = 0.5 * np.einsum("ni,ij,nj->n", w, inertia, w)
+    assert len(h) == 1201
+    assert np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0]) < 1e-9
+    assert np.max(np.abs(e - e[0])) / e[0] < 1e-9
+
+
+@pytest.mark.ros
+def test_bad_scenario_is_one_line_error_without_traceback(tmp_path):
+    path = short_scenario(tmp_path, "20 s", orbit__eccentricity=1.5)
+    res = cli("run", str(path), "--no-progress", cwd=str(tmp_path))
+    assert res.returncode == 2
+    assert "orbit.eccentricity" in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "runs").exists()
