@@ -18,33 +18,33 @@ from .horizon import (
 )
 from .magnetometer import Magnetometer
 from .star_mapper import StarCatalogue, StarMapper, Transit, load_catalogue, radec_to_unit
-from .sun_sensor import SunMapper, SunReading, SunSensor, SunTransit, in_earth_shadow, sun_direction
+from .sun_sensor import SunMapper, SunReading, SunSensor, SunTransit, in_earth_shadow, sun_line
 from .transit import Slit, find_transits, slerp, v_slits
 
 __all__ = [
     "HorizonReading",
     "HorizonSensor",
+    "Magnetometer",
+    "Slit",
     "SpinnerHorizonReading",
     "SpinnerHorizonSensor",
-    "attitude_from_lvlh_euler321",
-    "earth_angular_radius",
-    "earth_chord_half_width",
-    "lvlh_matrix",
-    "nadir_angle_from_chord",
-    "Magnetometer",
     "StarCatalogue",
     "StarMapper",
-    "Transit",
-    "load_catalogue",
-    "radec_to_unit",
     "SunMapper",
     "SunReading",
     "SunSensor",
     "SunTransit",
-    "in_earth_shadow",
-    "sun_direction",
-    "Slit",
+    "Transit",
+    "attitude_from_lvlh_euler321",
+    "earth_angular_radius",
+    "earth_chord_half_width",
     "find_transits",
+    "in_earth_shadow",
+    "load_catalogue",
+    "lvlh_matrix",
+    "nadir_angle_from_chord",
+    "radec_to_unit",
     "slerp",
+    "sun_line",
     "v_slits",
 ]

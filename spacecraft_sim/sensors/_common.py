@@ -93,18 +93,15 @@ def perturb_unit_vector(u: Array, sigma: float, normals: Array) -> Array:
 
 
 def in_earth_shadow(r_eci: ArrayLike, sun_eci: ArrayLike, radius: float | None = None) -> bool:
-    """Cylindrical Earth shadow: True when the spacecraft at ``r_eci`` (m) is eclipsed.
+    """Cylindrical Earth shadow (:func:`spacecraft_sim.sun.shadow_cylindrical`): True when eclipsed.
 
-    ``sun_eci`` is the Sun's position relative to the Earth's centre (m).  The shadow is the
-    cylinder of radius ``radius`` (default the Earth's equatorial radius) behind the Earth, along
-    the anti-sun direction; penumbra and the oblate Earth are ignored.
+    ``r_eci`` is the spacecraft position and ``sun_eci`` the Sun's geocentric position (m, eci);
+    ``radius`` defaults to the Earth's equatorial radius.  Penumbra and oblateness are ignored.
     """
     from ..constants import R_EARTH
+    from ..sun import shadow_cylindrical
 
-    r = vec3(r_eci, "r_eci")
-    s = unit(sun_eci, "sun_eci")
-    along = float(r @ s)
-    if along >= 0.0:
-        return False
-    perp = r - along * s
-    return bool(np.linalg.norm(perp) < (R_EARTH if radius is None else radius))
+    lit = shadow_cylindrical(
+        vec3(r_eci, "r_eci"), vec3(sun_eci, "sun_eci"), R_EARTH if radius is None else radius
+    )
+    return bool(lit == 0.0)

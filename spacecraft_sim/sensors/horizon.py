@@ -2,9 +2,10 @@
 
 Frames and angles
 -----------------
-**LVLH (orbit) frame** of the spacecraft at ``r_eci``, ``v_eci`` (:func:`lvlh_matrix`), the orbit
-reference frame of seed 002 (first paper: "unit velocity vector, unit negative orbital angular
-velocity vector, unit gravity vector")::
+**LVLH (orbit) frame** of the spacecraft at ``r_eci``, ``v_eci`` (:func:`lvlh_matrix`, the same
+frame as :func:`spacecraft_sim.frames.lvlh_basis`), the orbit reference frame of seed 002 (first
+paper: "unit velocity vector, unit negative orbital angular velocity vector, unit gravity
+vector")::
 
     z_o = -r / |r|              nadir (toward the Earth's centre; spherical Earth)
     y_o = -h / |h|, h = r x v   negative orbit normal
@@ -65,6 +66,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import quaternion as quat
 from ..constants import R_EARTH
+from ..frames import lvlh_basis
 from ._common import (
     check_rng,
     misalignment_matrix,
@@ -79,16 +81,16 @@ Array = NDArray[np.float64]
 
 
 def lvlh_matrix(r_eci: ArrayLike, v_eci: ArrayLike) -> Array:
-    """``C_eci_from_lvlh``: columns are the LVLH axes ``x_o, y_o, z_o`` in eci (see module doc)."""
+    """``C_eci_from_lvlh``: columns are the LVLH axes ``x_o, y_o, z_o`` in eci (see module doc).
+
+    The transpose of :func:`spacecraft_sim.frames.lvlh_basis` (same frame definition).
+    """
     r = vec3(r_eci, "r_eci")
     v = vec3(v_eci, "v_eci")
-    z = -unit(r, "r_eci")
-    h = np.cross(r, v)
-    if np.linalg.norm(h) == 0.0:
+    unit(r, "r_eci")
+    if np.linalg.norm(np.cross(r, v)) == 0.0:
         raise ValueError("r_eci and v_eci are parallel: no orbit plane")
-    y = -h / np.linalg.norm(h)
-    x = np.cross(y, z)
-    return np.column_stack([x, y, z])
+    return lvlh_basis(r, v).T
 
 
 def sensor_axes(boresight: ArrayLike, roll_axis: ArrayLike) -> Array:

@@ -39,9 +39,11 @@ from .transit import Slit, find_transits, v_slits
 
 Array = NDArray[np.float64]
 
-__all__ = ["StarCatalogue", "load_catalogue", "radec_to_unit", "Transit", "StarMapper"]
+__all__ = ["StarCatalogue", "StarMapper", "Transit", "load_catalogue", "radec_to_unit"]
 
 CATALOGUE_RESOURCE = "data/bright_stars.csv"
+DEFAULT_SLIT_TILTS = (0.0, math.radians(30.0))
+DEFAULT_HALF_LENGTH = math.radians(5.0)
 
 
 class StarCatalogue(NamedTuple):
@@ -140,8 +142,8 @@ class StarMapper:
         rate_hz: float = 10.0,
         spin_axis: ArrayLike = (0.0, 1.0, 0.0),
         optical_axis: ArrayLike = (1.0, 0.0, 0.0),
-        slit_tilts: ArrayLike = (0.0, math.radians(30.0)),
-        half_length: float = math.radians(5.0),
+        slit_tilts: ArrayLike = DEFAULT_SLIT_TILTS,
+        half_length: float = DEFAULT_HALF_LENGTH,
         limiting_magnitude: float = 3.5,
         timing_noise_std: float = 0.0,
         timing_bias: float = 0.0,

@@ -5,8 +5,8 @@ Sun direction
 Both take ``sun_eci``, the Sun's position relative to the Earth's centre (m, eci), and optionally
 the spacecraft position ``r_eci`` (m).  The direction to the Sun is ``unit(sun_eci - r_eci)``
 (parallax up to ~5e-5 rad in low orbit); without ``r_eci`` it is ``unit(sun_eci)`` and no eclipse
-is detected.  Eclipse: the cylindrical Earth shadow of :func:`in_earth_shadow`.  The Sun is a point
-(its 0.27 deg radius is not modelled); the sun mapper times its centre.
+is detected.  Eclipse: the cylindrical Earth shadow (:func:`spacecraft_sim.sun.shadow_cylindrical`).
+The Sun is a point (its 0.27 deg radius is not modelled); the sun mapper times its centre.
 
 V-slit sun mapper (:class:`SunMapper`)
 --------------------------------------
@@ -24,7 +24,9 @@ azimuth equals the boresight's and slit 1 a time ``dt = t1 - t0`` later with::
     sin(w dt) = tan(beta) tan(tau)   =>   beta = atan(sin(w dt) / tan(tau))
 
 (:meth:`SunMapper.elevation_from_delay`).  Field of view: along-slit half-length ``half_length``
-(rad) about the boresight (front crossings only).
+(rad) about the boresight (front crossings only).  The tilted slit sees the Sun up to an elevation
+``|beta| = asin(cos(tau) sin(half_length))`` (45 deg for the defaults tau = 35 deg, half_length =
+60 deg); the vertical slit up to ``half_length``.
 """
 
 from __future__ import annotations
@@ -50,12 +52,14 @@ from ._common import (
 from .transit import Slit, find_transits, v_slits
 
 Array = NDArray[np.float64]
+DEFAULT_TILT = math.radians(35.0)
+DEFAULT_HALF_LENGTH = math.radians(60.0)
 
-__all__ = ["SunReading", "SunSensor", "SunTransit", "SunMapper", "sun_direction", "in_earth_shadow"]
+__all__ = ["SunMapper", "SunReading", "SunSensor", "SunTransit", "in_earth_shadow", "sun_line"]
 
 
-def sun_direction(sun_eci: ArrayLike, r_eci: ArrayLike | None = None) -> Array:
-    """Unit vector (eci) from the spacecraft to the Sun."""
+def sun_line(sun_eci: ArrayLike, r_eci: ArrayLike | None = None) -> Array:
+    """Unit vector (eci) from the spacecraft at ``r_eci`` (or the Earth's centre) to the Sun."""
     s = vec3(sun_eci, "sun_eci")
     if r_eci is not None:
         s = s - vec3(r_eci, "r_eci")
@@ -117,7 +121,7 @@ class SunSensor:
 
     def ideal(self, q: ArrayLike, sun_eci: ArrayLike, r_eci: ArrayLike | None = None) -> SunReading:
         """Exact Sun direction in body axes (``dcm(q).T @ u``), invalid in eclipse or out of view."""
-        u = quat.dcm(quat4(q)).T @ sun_direction(sun_eci, r_eci)
+        u = quat.dcm(quat4(q)).T @ sun_line(sun_eci, r_eci)
         if not self._visible(u, r_eci, sun_eci):
             return SunReading(np.zeros(3), False)
         return SunReading(u, True)
@@ -125,7 +129,7 @@ class SunSensor:
     def measure(self, q: ArrayLike, sun_eci: ArrayLike, r_eci: ArrayLike | None = None) -> SunReading:
         """Reading of the misaligned sensor with angular noise; draws 3 normal variates."""
         noise = self.rng.standard_normal(3)
-        u_true = quat.dcm(quat4(q)).T @ sun_direction(sun_eci, r_eci)
+        u_true = quat.dcm(quat4(q)).T @ sun_line(sun_eci, r_eci)
         # Read in the actual (misaligned) sensor axes, reported as if they were the nominal ones.
         u = self._m.T @ u_true
         if not self._visible(u, r_eci, sun_eci):
@@ -172,8 +176,8 @@ class SunMapper:
         rate_hz: float = 10.0,
         spin_axis: ArrayLike = (0.0, 1.0, 0.0),
         optical_axis: ArrayLike = (1.0, 0.0, 0.0),
-        tilt: float = math.radians(35.0),
-        half_length: float = math.radians(60.0),
+        tilt: float = DEFAULT_TILT,
+        half_length: float = DEFAULT_HALF_LENGTH,
         timing_noise_std: float = 0.0,
         timing_bias: float = 0.0,
         misalignment: ArrayLike = (0.0, 0.0, 0.0),
@@ -198,7 +202,7 @@ class SunMapper:
     def _transits(self, slits, t0, q0, t1, q1, sun_eci, r_eci) -> list[SunTransit]:
         if r_eci is not None and in_earth_shadow(r_eci, sun_eci):
             return []
-        u = sun_direction(sun_eci, r_eci)[None, :]
+        u = sun_line(sun_eci, r_eci)[None, :]
         found = find_transits(
             t0, q0, t1, q1, u, slits, max_substep_angle=self.max_substep_angle, xtol=self.xtol
         )
@@ -235,7 +239,7 @@ class SunMapper:
 
     def ideal_elevation(self, q: ArrayLike, sun_eci: ArrayLike, r_eci: ArrayLike | None = None) -> float:
         """True Sun elevation ``beta`` (rad) above the spin plane, toward ``+spin_axis``."""
-        u = quat.dcm(quat4(q)).T @ sun_direction(sun_eci, r_eci)
+        u = quat.dcm(quat4(q)).T @ sun_line(sun_eci, r_eci)
         return math.asin(max(-1.0, min(1.0, float(u @ self.spin_axis))))
 
     @staticmethod

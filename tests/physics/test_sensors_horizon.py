@@ -135,7 +135,11 @@ def spinner_attitude(r, v, roll, yaw, phase, spin_axis=(0.0, 1.0, 0.0)):
     s = math.cos(roll) * (math.cos(yaw) * normal + math.sin(yaw) * x_o) + math.sin(roll) * z_o
     b = np.asarray(spin_axis, float)
     axis = np.cross(b, s)
-    q_align = quat.from_axis_angle(axis, math.acos(np.clip(b @ s, -1, 1))) if np.linalg.norm(axis) > 0 else [1, 0, 0, 0]
+    q_align = (
+        quat.from_axis_angle(axis, math.acos(np.clip(b @ s, -1, 1)))
+        if np.linalg.norm(axis) > 0
+        else [1, 0, 0, 0]
+    )
     return quat.multiply(q_align, quat.from_axis_angle(b, phase)), s
 
 
