@@ -44,7 +44,7 @@ class EnvironmentConfig:
     (off by default: seed 000 flies a two-body orbit).
     """
 
-    epoch: Epoch
+    epoch: Epoch | str
     elements: KeplerElements
     mu: float = MU_EARTH
     field_model: str = "igrf"
@@ -144,7 +144,10 @@ class EnvironmentModel:
         else:
             rho = np.zeros(n)
         air = atmosphere.corotating_air_velocity(
-            r, v, cfg.corotating_atmosphere, spin_axis=m[:, 2, :]  # ecef z (the CIP) in eci
+            r,
+            v,
+            cfg.corotating_atmosphere,
+            spin_axis=m[:, 2, :],  # ecef z (the CIP) in eci
         )
         q = 0.5 * rho * np.sum(air * air, axis=-1)
         return EnvironmentSample(

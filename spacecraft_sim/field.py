@@ -1,7 +1,8 @@
 """Earth's magnetic field in eci (tesla): IGRF-14 through ``ppigrf``, and its dipole part.
 
-IGRF (Alken et al., 2021, *Earth Planets Space* 73:49 for the model; IGRF-14, 2024, for the
-coefficients shipped with ppigrf 2.1): the field is ``B = -grad V`` with
+IGRF-14 (IAGA Working Group V-MOD, 2024; coefficients shipped with ppigrf 2.1 as ``IGRF14.shc``,
+https://doi.org/10.5281/zenodo.14012302; model description as for IGRF-13, Alken et al. 2021,
+*Earth Planets Space* 73:49): the field is ``B = -grad V`` with
 
     V = a sum_{n=1}^{13} (a/r)^{n+1} sum_{m=0}^{n} (g_n^m cos m phi + h_n^m sin m phi) P_n^m(cos theta)
 

@@ -80,7 +80,7 @@ def j2_secular_rates(
 
 
 def _pq(raan: ArrayLike, i: ArrayLike, argp: ArrayLike) -> tuple[Array, Array]:
-    """Perifocal unit vectors P (to perigee) and Q in eci (Vallado Eq. 2-?, the ROT3 ROT1 ROT3)."""
+    """Perifocal unit vectors P (to perigee), Q in eci: columns 1, 2 of R3(-raan) R1(-i) R3(-argp)."""
     co, so = np.cos(raan), np.sin(raan)
     ci, si = np.cos(i), np.sin(i)
     cw, sw = np.cos(argp), np.sin(argp)
@@ -116,16 +116,23 @@ def solve_kepler(mean_anomaly: ArrayLike, e: float) -> Array:
     """Eccentric anomaly ``E`` with ``E - e sin E = M``, by Newton's method to machine precision.
 
     Vectorised; ``M`` is reduced to (-pi, pi] first, the result is in the same branch.  Starting
-    value ``E0 = M + 0.85 e sign(sin M)`` (Danby), which converges for every ``0 <= e < 1``.
+    value ``E0 = M + 0.85 e sign(sin M)`` (Danby), which converges for every ``0 <= e < 1``;
+    iterations stop when the residual ``|E - e sin E - M|`` is at the rounding level of ``M``.
     """
     m = np.asarray(mean_anomaly, dtype=float)
     m_red = np.remainder(m + np.pi, 2.0 * np.pi) - np.pi
     big_e = m_red + 0.85 * e * np.sign(np.sin(m_red))
+    eps = np.finfo(float).eps
     for _ in range(60):
         f = big_e - e * np.sin(big_e) - m_red
         d = f / (1.0 - e * np.cos(big_e))
         big_e = big_e - d
-        if np.all(np.abs(d) <= 4.0 * np.finfo(float).eps * np.maximum(1.0, np.abs(big_e))):
+        # converged where the step is at the rounding level of E, or the residual at that of M
+        # (near perigee of a very eccentric orbit 1 - e cos E is small and steps of a few ulp of M
+        # divided by it can keep alternating).
+        if np.all(
+            (np.abs(d) <= 4.0 * eps * np.maximum(1.0, np.abs(big_e))) | (np.abs(f) <= 2.0 * eps * np.pi)
+        ):
             break
     else:  # pragma: no cover - Newton from Danby's start always converges for e < 1
         raise RuntimeError("Kepler's equation did not converge")

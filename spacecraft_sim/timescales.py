@@ -83,7 +83,7 @@ class Epoch:
         h, m, s, f = (int(x) for x in hmsf)
         if s == 60:
             s, f = 59, 999999
-        return _dt.datetime(int(iy), int(im), int(iday), h, m, s, f, tzinfo=_dt.timezone.utc)
+        return _dt.datetime(int(iy), int(im), int(iday), h, m, s, f, tzinfo=_dt.UTC)
 
     def decimal_year(self, t: ArrayLike = 0.0) -> ArrayLike:
         """UTC calendar year plus the elapsed fraction of that year (in days of that year)."""
@@ -118,7 +118,7 @@ def parse_epoch(value: Epoch | str | _dt.datetime | _dt.date) -> Epoch:
         value = _dt.datetime.fromisoformat(text)
     if isinstance(value, _dt.datetime):
         if value.tzinfo is not None:
-            value = value.astimezone(_dt.timezone.utc).replace(tzinfo=None)
+            value = value.astimezone(_dt.UTC).replace(tzinfo=None)
     elif isinstance(value, _dt.date):
         value = _dt.datetime(value.year, value.month, value.day)
     else:

@@ -91,7 +91,9 @@ def test_matches_numerical_integration():
         return np.concatenate((y[3:], -MU_EARTH * r / np.linalg.norm(r) ** 3))
 
     t = np.linspace(0, t_end, 50)
-    sol = solve_ivp(rhs, (0, t_end), np.concatenate((r0, v0)), method="DOP853", rtol=1e-12, atol=1e-6, t_eval=t)
+    sol = solve_ivp(
+        rhs, (0, t_end), np.concatenate((r0, v0)), method="DOP853", rtol=1e-12, atol=1e-6, t_eval=t
+    )
     r, v = propagate(el, t)
     assert np.max(np.linalg.norm(sol.y[:3].T - r, axis=1)) < 0.05  # 5 cm
     assert np.max(np.linalg.norm(sol.y[3:].T - v, axis=1)) < 1e-4
@@ -127,7 +129,8 @@ def test_j2_option_drifts_the_node():
     day = 86400.0
     r, v = propagate(el, np.array([0.0, day]), j2=True)
     h = np.cross(r, v)
-    node = np.degrees(np.arctan2(h[:, 0], -h[:, 1]))  # ascending node RA from h = (sin i sin O, -sin i cos O, .)
+    # ascending node from h = |h| (sin i sin raan, -sin i cos raan, cos i)
+    node = np.degrees(np.arctan2(h[:, 0], -h[:, 1]))
     assert node[0] == pytest.approx(45.0, abs=1e-9)
     assert node[1] - node[0] == pytest.approx(np.degrees(raan_dot * day), abs=1e-9)
     # the shape is still Keplerian: energy unchanged
