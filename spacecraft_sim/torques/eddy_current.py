@@ -1,8 +1,8 @@
 r"""Torques of the eddy currents induced in a spinning conductor by the geomagnetic field (seed 000,
 Eqs. (2)-(5)).
 
-Body-frame, SI: rates in rad/s, field in T, torque in N m, eddy coefficients in N m s / T^2
-(= S m^4 = kg m^2 s / ... : the coefficient ``K`` in ``T = K (w x B) x B``).
+Body-frame, SI: rates in rad/s, field in T, torque in N m, eddy coefficients (``K`` in
+``T = K (w x B) x B``, the ``p``'s of Eq. (4)) in N m s / T^2 (= S m^4).
 
 Units of the papers.  Seed 000 quotes coefficients in ft lb s / G^2 and writes Eqs. (3)-(5) in
 gaussian units (``sigma`` in 1/s, ``c`` in cm/s, lengths in cm, ``H = B`` in gauss, coefficient in
@@ -17,9 +17,11 @@ and a gaussian formula ``K = sigma_g c^-2 X`` (``X`` a length^5 in cm^5) becomes
 every ``sigma c^-2`` of Eq. (5) reads ``sigma`` in SI, with lengths in metres.
 
 Physics common to all the models (quasi-static limit, no self-inductance).  A conductor spinning
-at ``w`` in a uniform field ``B`` sees, in the body, the motional EMF field ``(w x r) x B``.  Its
-curl is the uniform vector ``u = w x B``; the rest is a gradient, which the charges on the
-conductor cancel exactly, so the current ``J`` depends only on ``u``.  For currents closed in the
+at ``w`` in a uniform field ``B`` has the motional EMF field ``(w x r) x B`` in it.  That field is
+``1/2 u x r`` (curl ``u = w x B``, uniform) plus the gradient of
+``r^2 (w.B)/2 - (w.r)(B.r)/2``, which the charges on the conductor cancel exactly, so the current
+``J`` depends only on ``u`` (seed 000's ``J = 1/2 sigma (w x H) x r + grad phi``, in gaussian
+``sigma / 2c``).  For currents closed in the
 conductor, ``integral r x (J x B) dV = m x B`` with the induced moment ``m = 1/2 integral r x J dV``
 (independent of the origin), and ``m = M u`` with ``M`` a symmetric positive semidefinite 3x3
 matrix (``u.M.u`` is the Joule power).  Hence the general law, :func:`eddy_induced_moment_torque`::
@@ -162,7 +164,7 @@ def eddy_three_coefficient_torque(p: ArrayLike, omega_body: ArrayLike, b_body: A
     (:func:`eddy_induced_moment_torque`): ``T_x`` and ``T_z`` above identify ``M_xx = M_zz = p1``
     (cylinder panels) and ``M_yy = p2`` (solar panels), and the same ``M_xx, M_zz`` multiply
     ``T_y``, so the T_y coefficient must be ``p1``.  The printed Eq. (5) gives
-    ``p3 = 3 |p1|`` identically for every dimension (the quoted 6.226 / 2.075 = 3.0005), a
+    ``|p3| = 3 p1`` identically for every dimension (the quoted 6.226 / 2.075 = 3.0005), a
     factor-3 slip in the paper.  For ``p3 != p1`` this model is *not* dissipative for every
     ``(w, B)``: with ``X = B_y (w_x, w_z)`` and ``Y = w_y (B_x, B_z)``::
 
@@ -199,38 +201,48 @@ def _odd_lambda(k: int) -> float:
     return (1.0 - 2.0**-k) * float(zeta(k))
 
 
+def _tanh_series(k: int, ratio: float) -> float:
+    """``sum over odd m of tanh(m pi ratio / 2) / (m pi)^k`` to full precision.
+
+    Split as ``lambda(k) - sum e_m / m^k`` with ``e_m = 1 - tanh(m pi ratio / 2) = 2 expit(-m pi
+    ratio)`` (no cancellation in ``e_m``); the closed part is ``(1 - 2^-k) zeta(k)``.  The terms
+    ``e_m / m^k`` are positive and decrease at least geometrically, by ``q = exp(-2 pi ratio)`` per
+    term asymptotically, so the sum stops at the first term below
+    ``SERIES_RTOL * (1 - q) * |result|``: the neglected tail is below ``SERIES_RTOL`` relative.
+    """
+    closed = _odd_lambda(k)
+    q = math.exp(-2.0 * math.pi * ratio)
+    # e_m < 1e-40 once m pi ratio > 93: no term beyond that can matter.
+    n_cap = math.ceil(93.0 / (math.pi * ratio) / 2.0) + 2
+    m = 2.0 * np.arange(1, n_cap + 1) - 1.0
+    terms = 2.0 * expit(-m * math.pi * ratio) / m**k
+    running = closed - np.cumsum(terms)
+    small = terms < SERIES_RTOL * (1.0 - q) * np.abs(running)
+    n_keep = int(np.argmax(small)) + 1 if np.any(small) else n_cap
+    return float(running[n_keep - 1] / math.pi**k)
+
+
 def rectangle_series(k: int, length: float, width: float, n_terms: int | None = None) -> float:
     """``S_k = sum_{n>=1} A_m / (m pi)^k``, ``m = 2n - 1``, ``A_m = tanh(m pi L / 2W) +
     (L/W)^4 tanh(m pi W / 2L)``: the series of seed 000, Eq. (5) (``B`` is the same with
     ``L, W -> h, d``).
 
-    With ``n_terms=None`` the sum is evaluated to full precision: ``A_m`` is split as
-    ``(1 + (L/W)^4) - [e(m pi L/2W) + (L/W)^4 e(m pi W/2L)]`` with ``e = 1 - tanh``; the first part
-    sums in closed form (``(1 - 2^-k) zeta(k)``), the second decays exponentially and is
-    truncated at the first term below ``SERIES_RTOL`` relative to the total.  With an integer
-    ``n_terms`` the plain partial sum of the first ``n_terms`` terms is returned (for
-    convergence checks; its error is about ``(1 + (L/W)^4) / (2 (k - 1) pi^k (2N)^(k-1))``).
+    With ``n_terms=None`` the sum is evaluated to full precision: each of the two tanh series is
+    split into a closed form (``(1 - 2^-k) zeta(k)`` for the odd ``m^-k``) minus an exponentially
+    decaying remainder, truncated when its terms fall below ``SERIES_RTOL`` (1e-15) relative
+    (:func:`_tanh_series`).  With an integer ``n_terms`` the plain partial sum of the first
+    ``n_terms`` terms is returned, as the paper would have summed it (for convergence checks; its
+    error is about ``(1 + (L/W)^4) / (2 (k - 1) pi^k (2N)^(k-1))``).
     """
     ratio4 = (length / width) ** 4
     if n_terms is not None:
         m = 2.0 * np.arange(1, n_terms + 1) - 1.0
         a = np.tanh(m * np.pi * length / (2 * width)) + ratio4 * np.tanh(m * np.pi * width / (2 * length))
         return float(np.sum(a / (m * np.pi) ** k))
-    # 1 - tanh(z) = 2 expit(-2z) < 1e-17 relative once z > 20: that bounds the terms needed.
-    z_unit = np.pi * min(length / width, width / length) / 2.0
-    n_max = int(math.ceil(20.0 / z_unit / 2.0)) + 2
-    m = 2.0 * np.arange(1, n_max + 1) - 1.0
-    e = 2.0 * expit(-m * np.pi * length / width) + ratio4 * 2.0 * expit(-m * np.pi * width / length)
-    terms = e / m**k
-    closed = (1.0 + ratio4) * _odd_lambda(k)
-    small = terms < SERIES_RTOL * closed
-    n_keep = int(np.argmax(small)) + 1 if np.any(small) else n_max
-    return float((closed - np.sum(terms[:n_keep])) / np.pi**k)
+    return _tanh_series(k, length / width) + ratio4 * _tanh_series(k, width / length)
 
 
-def thin_rectangular_plate_k(
-    length: float, width: float, thickness: float, conductivity: float, n_terms: int | None = None
-) -> float:
+def thin_rectangular_plate_k(length: float, width: float, thickness: float, conductivity: float) -> float:
     """Induced-moment coefficient ``c`` of one thin conducting rectangular plate, N m s / T^2.
 
     A plate of sides ``L x W``, thickness ``t`` and unit normal ``n``, electrically isolated,
@@ -240,16 +252,19 @@ def thin_rectangular_plate_k(
     ``lap psi = -sigma n.(w x B)``, ``psi = 0`` on the edges (no current across them); then
     ``m = t integral psi dA n``.  With ``psi = sigma (n.u) Phi``, ``lap Phi = -1``: Prandtl's torsion
     problem, ``integral Phi dA = J_t / 4`` (``J_t`` the Saint-Venant torsion constant of the
-    rectangle).  Its double-sine series, symmetrised in ``L`` and ``W``, is the ``(1/m pi)^5``
-    series of seed 000 Eq. (5)::
+    rectangle).  Its series, symmetrised in ``L`` and ``W``, is the ``(1/m pi)^5`` series of
+    seed 000 Eq. (5)::
 
         c = sigma t [ (L W^3 + W L^3) / 24 - 8 W^4 S_5(L, W) ]
+          = sigma t [ L W^3 / 12 - 16 W^4 sum_m tanh(m pi L / 2W) / (m pi)^5 ]   (either side as L)
 
-    (for ``L >> W``: ``c -> sigma t L W^3 / 12``; square of side ``a``: ``c = 0.0351443 sigma t a^4``).
+    and is evaluated by the second form with ``L >= W`` (no cancellation; the symmetrised form
+    loses about ``log10((L/W)^2 / 2)`` digits).  Limits: ``L >> W``: ``c -> sigma t L W^3 / 12``;
+    square of side ``a``: ``c = 0.0351443 sigma t a^4``.
     """
-    s5 = rectangle_series(5, length, width, n_terms)
-    poly = (length * width**3 + width * length**3) / 24.0
-    return conductivity * thickness * (poly - 8.0 * width**4 * s5)
+    long_side, short_side = max(length, width), min(length, width)
+    s = _tanh_series(5, long_side / short_side)
+    return conductivity * thickness * (long_side * short_side**3 / 12.0 - 16.0 * short_side**4 * s)
 
 
 def arrs_eddy_coefficients(
@@ -330,9 +345,7 @@ def arrs_eddy_coefficients(
     return sigma * tau * p1, sigma * eps * p2, -sigma * tau * p3_printed
 
 
-def arrs_eddy_tensor(
-    sigma: float, tau: float, L: float, W: float, eps: float, h: float, d: float
-) -> Array:
+def arrs_eddy_tensor(sigma: float, tau: float, L: float, W: float, eps: float, h: float, d: float) -> Array:
     """Exact ``diag(M)`` of the ARRS skin for :func:`eddy_induced_moment_torque`, N m s / T^2.
 
     Six isolated cylinder panels ``L x W x tau`` with normals in the x-z plane, 60 deg apart
