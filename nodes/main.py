@@ -7,6 +7,7 @@ the cause), 130/143 stopped by SIGINT/SIGTERM.
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import time
@@ -53,6 +54,21 @@ def spin_until(
             tick()
 
 
+def make_executor(context: Any) -> Any:
+    """rclpy's C++ EventsExecutor (Jazzy, experimental; several times faster than the Python
+    SingleThreadedExecutor) unless ``SPACECRAFT_SIM_EXECUTOR=single`` asks for the classic one."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    if os.environ.get("SPACECRAFT_SIM_EXECUTOR", "events") == "events":
+        try:
+            from rclpy.experimental import EventsExecutor
+
+            return EventsExecutor(context=context)
+        except ImportError:
+            pass
+    return SingleThreadedExecutor(context=context)
+
+
 def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
     """``main()`` of a node module: init rclpy (``--ros-args`` honoured), spin, report, exit code."""
     install_signal_handlers()
@@ -60,7 +76,7 @@ def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
     node = None
     try:
         node = factory()
-        executor = SingleThreadedExecutor()
+        executor = make_executor(None)
         executor.add_node(node)
         outcome = spin_until(executor, [node], lambda: bool(node.finished))
         close = getattr(node, "close", None)

@@ -31,6 +31,7 @@ from spacecraft_sim.scenario import Scenario
 
 from . import domain
 from .graph import NodeSpec, graph
+from .main import make_executor
 
 DRAIN_TIMEOUT = 15.0
 
@@ -138,7 +139,7 @@ def _run_single(
     context = Context()
     rclpy.init(args=[], context=context, domain_id=lease.domain_id, signal_handler_options=SignalHandlerOptions.NO)
     nodes: dict[str, Any] = {}
-    executor = SingleThreadedExecutor(context=context)
+    executor = make_executor(context)
     bar = _progress(scenario.end_ns * 1e-9, progress)
     message, ok, code = "", True, 0
     t0 = time.monotonic()

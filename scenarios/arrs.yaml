@@ -8,7 +8,7 @@ description: ARRS spinner, seed 000 Table 1, five environmental torques (this is
 
 # ASSUMED: the paper gives the phasing (3:00 a.m./p.m. node) but no date.  A March equinox day puts
 # the sun near the orbit plane's 3 a.m./3 p.m. geometry for RAAN 45 deg.
-epoch: "2026-03-20T12:00:00Z"
+epoch: "2026-03-20T03:00:00Z"
 duration: 45 min        # the paper's Tables 2-3 run to 45 min
 step: 0.1 s             # exchange interval of the node graph (torques are evaluated at this rate)
 integration_step: 0.1 s # the plant's RK4 step (a whole fraction of step)
