@@ -79,6 +79,12 @@ class SimNode(Node):
             self.declare_parameter(key, value)
         self.failure: str | None = None
         self.finished = False
+        self.sent: dict[str, int] = {}
+
+    def send(self, publisher: Any, msg: Any) -> None:
+        """Publish and count (the runner compares what was sent with what the bag holds)."""
+        publisher.publish(msg)
+        self.sent[publisher.topic_name] = self.sent.get(publisher.topic_name, 0) + 1
 
     def param(self, key: str) -> Any:
         value = self.get_parameter(key).value

@@ -139,7 +139,7 @@ class EnvironmentNode(SimNode):
             (topics.AIR_VELOCITY, air),
             (topics.DYNAMIC_PRESSURE, dyn),
         ):
-            self.pub[topic].publish(m)
+            self.send(self.pub[topic], m)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -184,14 +184,14 @@ class PlantNode(SimNode):
     def publish_state(self) -> None:
         clock = Clock()
         set_stamp(clock.clock, self.t_ns)
-        self.clock_pub.publish(clock)
+        self.send(self.clock_pub, clock)
         state = Odometry()
         set_stamp(state.header.stamp, self.t_ns)
         state.header.frame_id = "eci"
         state.child_frame_id = "body"
         set_quat(state.pose.pose.orientation, self.x[:4])
         set_vec(state.twist.twist.angular, self.x[4:])
-        self.state_pub.publish(state)
+        self.send(self.state_pub, state)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -65,10 +65,15 @@ class RunResult:
         if self.bag:
             lines.append(f"bag:               {self.bag}")
         if self.counts:
-            lines.append("messages per topic (recorded):")
+            both = bool(self.sent)
+            lines.append("messages per topic (recorded" + (" / sent):" if both else "):"))
             width = max(len(t) for t in self.counts)
             for t in sorted(self.counts):
-                lines.append(f"  {t:<{width}}  {self.counts[t]}")
+                extra = ""
+                if both:
+                    s = self.sent.get(t, 0)
+                    extra = f" / {s}" + ("" if s == self.counts[t] else "  MISMATCH")
+                lines.append(f"  {t:<{width}}  {self.counts[t]}{extra}")
         return "\n".join(lines)
 
 
@@ -178,7 +183,7 @@ def _run_single(
         if recorder is not None:
             recorder.close()
             counts = dict(recorder.counts)
-        sent = {n.topic: n.published for n in nodes.values() if hasattr(n, "published")}
+        sent = {t: c for n in nodes.values() if n is not recorder for t, c in n.sent.items()}
         return RunResult(ok, message, "single", plant.t_ns * 1e-9, plant.k, wall, bag, counts, sent, code)
     finally:
         if bar is not None:

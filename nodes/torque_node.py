@@ -65,7 +65,6 @@ class TorqueNode(SimNode):
         for topic in env_topics:
             cls = message_class(topics.ENVIRONMENT_TOPICS[topic])
             self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
-        self.published = 0
 
     def on_input(self, topic: str, msg: Any) -> None:
         self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)
@@ -78,5 +77,4 @@ class TorqueNode(SimNode):
             set_stamp(out.header.stamp, t_ns)
             out.header.frame_id = "body"
             set_vec(out.wrench.torque, torque)
-            self.pub.publish(out)
-            self.published += 1
+            self.send(self.pub, out)
