@@ -1,0 +1,27 @@
+"""rosbag2 (ROS 2 Jazzy) compatible MCAP bags written, checked, recovered and read without ROS.
+
+Messages are raw CDR bytes; nothing in this package imports rclpy. See :mod:`.writer` for the
+layout and the crash-safety guarantees, :mod:`.msgdefs` for the schema rule, :mod:`.qos` for
+the QoS serialization, :mod:`.check` for verification, recovery and reading.
+"""
+
+from .check import BagReport, BagUnfinishedError, TopicReport, check_bag, read_messages, recover_bag
+from .msgdefs import MessageDefinitionError, message_definition, share_dirs, type_hash
+from .qos import qos_profile_dict, serialize_qos_profiles
+from .writer import BagWriter
+
+__all__ = [
+    "BagReport",
+    "BagUnfinishedError",
+    "BagWriter",
+    "MessageDefinitionError",
+    "TopicReport",
+    "check_bag",
+    "message_definition",
+    "qos_profile_dict",
+    "read_messages",
+    "recover_bag",
+    "serialize_qos_profiles",
+    "share_dirs",
+    "type_hash",
+]

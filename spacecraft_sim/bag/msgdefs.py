@@ -46,8 +46,20 @@ SEPARATOR = "=" * 80
 #: Field types rosbag2 treats as primitive (``PRIMITIVE_TYPES`` there; note: no ``wstring``).
 PRIMITIVE_TYPES = frozenset(
     {
-        "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
-        "int32", "uint32", "int64", "uint64", "string",
+        "bool",
+        "byte",
+        "char",
+        "float32",
+        "float64",
+        "int8",
+        "uint8",
+        "int16",
+        "uint16",
+        "int32",
+        "uint32",
+        "int64",
+        "uint64",
+        "string",
     }
 )
 
@@ -98,8 +110,7 @@ def _split(type_name: str) -> tuple[str, str]:
     return m.group(1), m.group(2)
 
 
-def _package_share(pkg: str, what: str) -> Path:
-    dirs = share_dirs()
+def _package_share(pkg: str, what: str, dirs: tuple[Path, ...]) -> Path:
     for d in dirs:
         if (d / pkg).is_dir():
             return d / pkg
@@ -107,11 +118,11 @@ def _package_share(pkg: str, what: str) -> Path:
     raise MessageDefinitionError(f"package {pkg!r} of {what} not found in any of: {searched}")
 
 
-def _msg_file(type_name: str, suffix: str, what: str) -> Path:
+def _msg_file(type_name: str, suffix: str, what: str, dirs: tuple[Path, ...]) -> Path:
     pkg, name = _split(type_name)
-    path = _package_share(pkg, what) / "msg" / f"{name}{suffix}"
+    path = _package_share(pkg, what, dirs) / "msg" / f"{name}{suffix}"
     if not path.is_file():
-        searched = ", ".join(str(d) for d in share_dirs())
+        searched = ", ".join(str(d) for d in dirs)
         raise MessageDefinitionError(
             f"no {suffix} file for {type_name!r} (needed by {what}): {path} does not exist "
             f"(searched share dirs: {searched})"
@@ -119,11 +130,11 @@ def _msg_file(type_name: str, suffix: str, what: str) -> Path:
     return path
 
 
-@functools.lru_cache(maxsize=None)
-def _load_msg(type_name: str, root: str) -> tuple[str, tuple[str, ...]]:
+@functools.cache
+def _load_msg(type_name: str, root: str, dirs: tuple[Path, ...]) -> tuple[str, tuple[str, ...]]:
     """(file text, sorted dependency names as written) of one ``.msg`` file."""
     pkg, _ = _split(type_name)
-    text = _msg_file(type_name, ".msg", f"message type {root!r}").read_bytes().decode("utf-8")
+    text = _msg_file(type_name, ".msg", f"message type {root!r}", dirs).read_bytes().decode("utf-8")
     deps = set()
     for m in _MSG_FIELD_TYPE.finditer(text):
         t = m.group(1)
@@ -135,20 +146,24 @@ def _load_msg(type_name: str, root: str) -> tuple[str, tuple[str, ...]]:
     return text, tuple(sorted(deps))
 
 
-@functools.lru_cache(maxsize=None)
 def message_definition(type_name: str) -> str:
     """Full ``ros2msg`` schema text of ``type_name`` exactly as rosbag2 Jazzy builds it.
 
     ``type_name`` is ``pkg/msg/Type`` (or ``pkg/Type``). Raises :class:`MessageDefinitionError`
-    naming the missing type and the searched directories.
+    naming the missing type and the searched directories. Results are cached per search path.
     """
+    return _message_definition(type_name, tuple(share_dirs()))
+
+
+@functools.cache
+def _message_definition(type_name: str, dirs: tuple[Path, ...]) -> str:
     _split(type_name)
     seen: set[str] = set()
 
     def walk(name: str, depth: int) -> str:
         if depth <= 0:
             raise MessageDefinitionError(f"reached max recursion depth resolving {type_name!r}")
-        text, deps = _load_msg(name, type_name)
+        text, deps = _load_msg(name, type_name, dirs)
         parts = [text]
         for dep in deps:
             if dep not in seen:
@@ -160,11 +175,15 @@ def message_definition(type_name: str) -> str:
     return walk(type_name, _MAX_DEPTH)
 
 
-@functools.lru_cache(maxsize=None)
 def type_hash(type_name: str) -> str:
     """``RIHS01_<sha256>`` type description hash of ``type_name`` from its ``.json`` file."""
+    return _type_hash(type_name, tuple(share_dirs()))
+
+
+@functools.cache
+def _type_hash(type_name: str, dirs: tuple[Path, ...]) -> str:
     full = normalize_type_name(type_name)
-    path = _msg_file(full, ".json", f"type hash of {full!r}")
+    path = _msg_file(full, ".json", f"type hash of {full!r}", dirs)
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
         for entry in doc["type_hashes"]:

@@ -53,7 +53,7 @@ _LIVELINESS = {0: "system_default", 1: "automatic", 3: "manual_by_topic", 4: "un
 
 def _policy(value: str | int, table: dict[int, str], what: str) -> str:
     if isinstance(value, bool):
-        raise ValueError(f"invalid {what} policy {value!r}")
+        raise TypeError(f"invalid {what} policy {value!r}")
     if isinstance(value, int):
         try:
             return table[value]
@@ -118,8 +118,15 @@ def qos_profile_dict(
 def normalize_qos_profile(profile: Mapping[str, Any]) -> dict[str, Any]:
     """Validate a profile dict (v8 integers or v9 names) and return it in v9 form and key order."""
     missing = {
-        "history", "depth", "reliability", "durability", "deadline", "lifespan", "liveliness",
-        "liveliness_lease_duration", "avoid_ros_namespace_conventions",
+        "history",
+        "depth",
+        "reliability",
+        "durability",
+        "deadline",
+        "lifespan",
+        "liveliness",
+        "liveliness_lease_duration",
+        "avoid_ros_namespace_conventions",
     } - set(profile)
     if missing:
         raise ValueError(f"QoS profile lacks {sorted(missing)}: {dict(profile)!r}")

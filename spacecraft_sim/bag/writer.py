@@ -45,12 +45,20 @@ import zlib
 from array import array
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
 from .msgdefs import message_definition, normalize_type_name, type_hash
 from .qos import dump_yaml_cpp, normalize_qos_profile, serialize_qos_profiles
 
-__all__ = ["BagWriter", "DEFAULT_CHUNK_SIZE", "MAGIC", "METADATA_VERSION", "write_metadata_yaml"]
+__all__ = [
+    "DEFAULT_CHUNK_SIZE",
+    "MAGIC",
+    "METADATA_VERSION",
+    "BagWriter",
+    "McapFileWriter",
+    "bag_metadata",
+    "write_metadata_yaml",
+]
 
 MAGIC = b"\x89MCAP0\r\n"
 METADATA_VERSION = 9
@@ -149,6 +157,7 @@ class McapFileWriter:
         self._metadata_count = 0
         self._start = INT64_MAX
         self._end = 0
+        self._flushed = 0
         self._closed = False
         self._new_chunk()
         self._raw_write(MAGIC + _record(OP_HEADER, _str(profile) + _str(library)))
@@ -178,7 +187,9 @@ class McapFileWriter:
         self._f.flush()
         return sid
 
-    def add_channel(self, topic: str, schema_id: int, message_encoding: str, metadata: Mapping[str, str]) -> int:
+    def add_channel(
+        self, topic: str, schema_id: int, message_encoding: str, metadata: Mapping[str, str]
+    ) -> int:
         self._check_open()
         if self._channel_count >= 0xFFFF:
             raise ValueError("MCAP allows at most 65535 channels")
@@ -203,11 +214,21 @@ class McapFileWriter:
         self._raw_write(rec)
         self._f.flush()
 
-    def write(self, channel_id: int, data: bytes, log_time: int, publish_time: int, sequence: int = 0) -> None:
+    def write(
+        self, channel_id: int, data: bytes, log_time: int, publish_time: int, sequence: int = 0
+    ) -> None:
+        # validate before mutating anything: a bad argument must not leave a torn record behind
+        head = _MSG_HEAD.pack(OP_MESSAGE, 22 + len(data), channel_id, sequence, log_time, publish_time)
+        self._counts[channel_id] += 1  # IndexError for a channel that was never added
         buf = self._buf
         off = len(buf)
-        buf += _MSG_HEAD.pack(OP_MESSAGE, 22 + len(data), channel_id, sequence, log_time, publish_time)
-        buf += data
+        buf += head
+        try:
+            buf += data
+        except TypeError:
+            del buf[off:]
+            self._counts[channel_id] -= 1
+            raise
         idx = self._idx.get(channel_id)
         if idx is None:
             idx = self._idx[channel_id] = array("Q")
@@ -215,10 +236,10 @@ class McapFileWriter:
             self._unsorted.add(channel_id)
         idx.append(log_time)
         idx.append(off)
-        self._counts[channel_id] += 1
-        if log_time < self._cmin:
+        # plain comparisons: cheaper than min()/max() calls on this hot path
+        if log_time < self._cmin:  # noqa: PLR1730
             self._cmin = log_time
-        if log_time > self._cmax:
+        if log_time > self._cmax:  # noqa: PLR1730
             self._cmax = log_time
         if len(buf) >= self._chunk_size or (
             self._interval is not None and time.monotonic() - self._t0 > self._interval
@@ -233,7 +254,9 @@ class McapFileWriter:
         crc = zlib.crc32(data)
         payload = self._compress(data) if self._compress else data
         head = struct.pack("<QQQI", self._cmin, self._cmax, len(data), crc) + _str(self._compression)
-        chunk = _REC_HEAD.pack(OP_CHUNK, len(head) + 8 + len(payload)) + head + struct.pack("<Q", len(payload))
+        chunk = (
+            _REC_HEAD.pack(OP_CHUNK, len(head) + 8 + len(payload)) + head + struct.pack("<Q", len(payload))
+        )
         chunk_start = self._pos
         chunk_length = len(chunk) + len(payload)
         parts = [chunk, payload]
@@ -245,7 +268,11 @@ class McapFileWriter:
                 pairs = sorted(zip(idx[0::2], idx[1::2]))
                 idx = array("Q", [v for p in pairs for v in p])
             entries = idx.tobytes() if _LITTLE else struct.pack(f"<{len(idx)}Q", *idx)
-            rec = _REC_HEAD.pack(OP_MESSAGE_INDEX, 6 + len(entries)) + struct.pack("<HI", cid, len(entries)) + entries
+            rec = (
+                _REC_HEAD.pack(OP_MESSAGE_INDEX, 6 + len(entries))
+                + struct.pack("<HI", cid, len(entries))
+                + entries
+            )
             offsets.append(struct.pack("<HQ", cid, pos))
             parts.append(rec)
             pos += len(rec)
@@ -267,6 +294,7 @@ class McapFileWriter:
         self._f.flush()
         if self._fsync:
             os.fsync(self._f.fileno())
+        self._flushed = sum(self._counts)
         self._new_chunk()
 
     def _check_open(self) -> None:
@@ -279,6 +307,11 @@ class McapFileWriter:
 
     def message_count(self) -> int:
         return sum(self._counts)
+
+    @property
+    def flushed_message_count(self) -> int:
+        """Messages in chunks already handed to the operating system (survive a kill)."""
+        return self._flushed
 
     def channel_counts(self) -> list[int]:
         """Message count per channel id (index 0 unused)."""
@@ -304,7 +337,9 @@ class McapFileWriter:
             groups: list[tuple[int, bytes]] = []
             count = self.message_count()
             has_msgs = self._start != INT64_MAX
-            stats_counts = b"".join(struct.pack("<HQ", cid, n) for cid, n in enumerate(self._counts) if cid and n)
+            stats_counts = b"".join(
+                struct.pack("<HQ", cid, n) for cid, n in enumerate(self._counts) if cid and n
+            )
             stats = _record(
                 OP_STATISTICS,
                 struct.pack(
@@ -332,7 +367,9 @@ class McapFileWriter:
             summary = bytearray()
             offsets = bytearray()
             for op, blob in groups:
-                offsets += _record(OP_SUMMARY_OFFSET, struct.pack("<BQQ", op, summary_start + len(summary), len(blob)))
+                offsets += _record(
+                    OP_SUMMARY_OFFSET, struct.pack("<BQQ", op, summary_start + len(summary), len(blob))
+                )
                 summary += blob
             summary_offset_start = summary_start + len(summary)
             summary += offsets
@@ -393,7 +430,9 @@ def bag_metadata(
                     "name": t["name"],
                     "type": t["type"],
                     "serialization_format": t.get("serialization_format", "cdr"),
-                    "offered_qos_profiles": [normalize_qos_profile(p) for p in t.get("offered_qos_profiles") or []],
+                    "offered_qos_profiles": [
+                        normalize_qos_profile(p) for p in t.get("offered_qos_profiles") or []
+                    ],
                     "type_description_hash": t.get("type_description_hash", ""),
                 },
                 "message_count": int(t["message_count"]),
@@ -418,7 +457,8 @@ def bag_metadata(
 
 
 def write_metadata_yaml(bag_dir: str | os.PathLike[str], metadata: Mapping[str, Any]) -> Path:
-    """Write ``bag_dir/metadata.yaml`` as ``MetadataIo::write_metadata`` does (atomically)."""
+    """Write ``bag_dir/metadata.yaml`` as ``MetadataIo::write_metadata`` does (yaml-cpp layout, no
+    trailing newline), via a temporary file and a rename."""
     path = Path(bag_dir) / "metadata.yaml"
     tmp = path.with_name("metadata.yaml.tmp")
     tmp.write_text(dump_yaml_cpp({"rosbag2_bagfile_information": dict(metadata)}), encoding="utf-8")
@@ -432,6 +472,13 @@ class BagWriter:
     ``BagWriter(path, compression=None|"zstd"|"lz4", chunk_size=256 KiB, chunk_interval_s=1.0,
     custom_data=None, ros_distro=None, fsync=False)``. ``path`` must not exist (or be an empty
     directory), like ``ros2 bag record``. Use as a context manager; :meth:`close` is idempotent.
+
+    ``chunk_interval_s`` bounds (in wall-clock seconds, checked at each write) how long messages
+    may sit in the in-memory chunk; None disables it. A process that stops writing for a while
+    should call :meth:`flush` itself. Not thread-safe: use one thread or a lock. A process killed
+    by a signal Python does not handle (SIGKILL, default SIGTERM) leaves an unfinished file for
+    :func:`spacecraft_sim.bag.check.recover_bag`; handle SIGTERM/SIGINT and call :meth:`close`
+    to get a finished bag. ``ros_distro`` defaults to ``$ROS_DISTRO`` or ``"jazzy"``.
     """
 
     def __init__(
@@ -541,11 +588,9 @@ class BagWriter:
         except KeyError:
             self._check_open()
             raise KeyError(f"topic {topic!r} was not added (call add_topic first)") from None
-        self._mcap.write(cid, cdr_bytes, log_time_ns, log_time_ns if publish_time_ns is None else publish_time_ns, sequence)
-
-    def write_channel(self, channel_id: int, cdr_bytes: bytes, log_time_ns: int, publish_time_ns: int | None = None) -> None:
-        """Like :meth:`write` by channel id (skips the topic lookup)."""
-        self._mcap.write(channel_id, cdr_bytes, log_time_ns, log_time_ns if publish_time_ns is None else publish_time_ns, 0)
+        self._mcap.write(
+            cid, cdr_bytes, log_time_ns, log_time_ns if publish_time_ns is None else publish_time_ns, sequence
+        )
 
     def flush(self) -> None:
         """Write the open chunk to the file now (crash-safe point)."""
@@ -560,7 +605,13 @@ class BagWriter:
 
     @property
     def message_count(self) -> int:
+        """Messages written so far (all topics)."""
         return self._mcap.message_count()
+
+    @property
+    def flushed_message_count(self) -> int:
+        """Messages already in completed chunks on disk: what a crash now would keep."""
+        return self._mcap.flushed_message_count
 
     # -- closing --------------------------------------------------------------------------------
     def _metadata(self) -> dict[str, Any]:
@@ -596,7 +647,7 @@ class BagWriter:
     def closed(self) -> bool:
         return self._closed
 
-    def __enter__(self) -> BagWriter:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:
