@@ -35,20 +35,22 @@ def _wait_for_steps(bag, minimum, timeout=60.0):
 
 
 @pytest.mark.ros
-@pytest.mark.parametrize("layout", ["single", "multi"])
-def test_sigint_finishes_the_bag(tmp_path, layout):
+@pytest.mark.parametrize("layout,sig", [("single", signal.SIGINT), ("multi", signal.SIGINT), ("multi", signal.SIGTERM)])
+def test_signal_finishes_the_bag_and_leaves_no_process(tmp_path, layout, sig):
     path = short_scenario(tmp_path, "45 min")
     bag = tmp_path / "bag"
     proc = _start(["run", str(path), "--bag", str(bag), "--layout", layout, "--no-progress"], tmp_path)
     try:
         _wait_for_steps(bag, 600_000)
-        proc.send_signal(signal.SIGINT)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        proc.send_signal(sig)
         out, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 130, err
-    assert "stopped by SIGINT" in out
+    assert proc.returncode == 128 + sig, err
+    assert f"stopped by {signal.Signals(sig).name}" in out
+    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
     assert (bag / "metadata.yaml").exists()
     data = read_bag(bag)
     n = len(data["/plant/state"])
@@ -84,3 +86,45 @@ def test_killed_torque_node_stops_the_run_naming_it(tmp_path):
     assert n > 100
     eddy = sorted(ts for ts, _ in data["/torque/eddy_current"])
     assert eddy == [k * 100_000_000 for k in range(len(eddy))]  # every step before the kill
+
+
+@pytest.mark.ros
+def test_hung_torque_node_stops_the_run_naming_it(tmp_path):
+    """A node that hangs (SIGSTOP) is named like one that dies."""
+    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
+    bag = tmp_path / "bag"
+    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
+    try:
+        _wait_for_steps(bag, 600_000)
+        me = psutil.Process(proc.pid)
+        victim = next(c for c in me.children(recursive=True) if "torque_gravity_gradient" in " ".join(c.cmdline()))
+        victim.suspend()
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1
+    assert "torque_gravity_gradient" in out
+    assert not victim.is_running() or victim.status() == psutil.STATUS_ZOMBIE
+
+
+@pytest.mark.ros
+def test_a_run_after_a_crashed_run_works(tmp_path):
+    """SIGKILL the runner (no clean-up at all), then run again: stale DDS state must not matter."""
+    path = short_scenario(tmp_path, "45 min")
+    bag = tmp_path / "bag"
+    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
+    _wait_for_steps(bag, 600_000)
+    children = psutil.Process(proc.pid).children(recursive=True)
+    proc.kill()
+    proc.wait(timeout=30)
+    psutil.wait_procs(children, timeout=20)
+    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+    short = short_scenario(tmp_path, "10 s")
+    res = subprocess.run(
+        [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(short), "--bag", str(tmp_path / "again"),
+         "--layout", "multi", "--no-progress"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert len(read_bag(tmp_path / "again")["/plant/state"]) == 101
