@@ -7,6 +7,7 @@ the cause), 130/143 stopped by SIGINT/SIGTERM.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import sys
@@ -82,6 +83,8 @@ def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
         close = getattr(node, "close", None)
         if close is not None:
             close()
+        # What this node published, for the runner's recorded-vs-sent comparison.
+        print("sent: " + json.dumps(getattr(node, "sent", {}), sort_keys=True), flush=True)
         if outcome is None:
             return 0
         if outcome.startswith("signal"):

@@ -48,6 +48,7 @@ class RunResult:
     counts: dict[str, int] = field(default_factory=dict)
     sent: dict[str, int] = field(default_factory=dict)
     exit_code: int = 0
+    domain_id: int = -1
 
     @property
     def real_time_factor(self) -> float:
@@ -56,7 +57,7 @@ class RunResult:
     def summary(self) -> str:
         lines = [
             f"{'finished' if self.ok else 'FAILED'}: {self.message}" if self.message else "finished",
-            f"layout:            {self.layout}",
+            f"layout:            {self.layout} (ROS domain {self.domain_id}, localhost only)",
             f"simulated time:    {self.sim_time:.1f} s",
             f"steps:             {self.steps}",
             f"wall time:         {self.wall_time:.2f} s",
@@ -117,11 +118,12 @@ def run(
     specs = graph(scenario, bag_s)
     lease = domain.acquire(domain_id)
     try:
-        if layout == "single":
-            return _run_single(scenario, specs, bag_s, lease, progress)
-        if layout == "multi":
-            return _run_multi(scenario, specs, bag_s, lease, progress)
-        raise ValueError(f"layout must be single or multi, got {layout!r}")
+        if layout not in ("single", "multi"):
+            raise ValueError(f"layout must be single or multi, got {layout!r}")
+        runner = _run_single if layout == "single" else _run_multi
+        result = runner(scenario, specs, bag_s, lease, progress)
+        result.domain_id = lease.domain_id
+        return result
     finally:
         lease.release()
 
@@ -281,7 +283,11 @@ def _run_multi(
             text = path.read_text(errors="replace").strip()
             if text and name != "plant":
                 message += f"\n--- {name} log (last lines) ---\n" + "\n".join(text.splitlines()[-5:])
-    return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, {}, code)
+    sent: dict[str, int] = {}
+    for name, path in logs.items():
+        if name != "recorder":
+            sent.update(_sent_counts(path))
+    return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, sent, code)
 
 
 def _stop_all(procs: dict[str, subprocess.Popen[bytes]], grace: float = 10.0) -> None:
@@ -303,6 +309,16 @@ def _stop_all(procs: dict[str, subprocess.Popen[bytes]], grace: float = 10.0) ->
 def _last_error(log: Path) -> str:
     lines = [line for line in log.read_text(errors="replace").splitlines() if line.startswith("error: ")]
     return lines[-1][len("error: ") :] if lines else ""
+
+
+def _sent_counts(log: Path) -> dict[str, int]:
+    """The ``sent: {...}`` line a node prints when it stops (see ``main.run_node``)."""
+    import json
+
+    for line in reversed(log.read_text(errors="replace").splitlines()):
+        if line.startswith("sent: "):
+            return {str(k): int(v) for k, v in json.loads(line[len("sent: ") :]).items()}
+    return {}
 
 
 def _bag_counts(bag: str) -> dict[str, int]:

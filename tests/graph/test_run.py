@@ -34,9 +34,9 @@ def test_bag_holds_one_message_per_step_and_equals_the_plain_loop(tmp_path, layo
     res = cli("run", str(path), "--bag", str(bag), "--layout", layout, "--no-progress")
     assert res.returncode == 0, res.stderr + res.stdout
     assert "real-time factor" in res.stdout
-    if layout == "single":  # both ends counted: what the nodes sent is what the bag holds
-        assert "recorded / sent" in res.stdout and "MISMATCH" not in res.stdout
-        assert res.stdout.count("201 / 201") == len(EXPECTED_TOPICS)
+    # Both ends counted: what the nodes sent is what the bag holds.
+    assert "recorded / sent" in res.stdout and "MISMATCH" not in res.stdout
+    assert res.stdout.count("201 / 201") == len(EXPECTED_TOPICS)
     data = read_bag(bag)
     assert set(data) == EXPECTED_TOPICS
     for topic, msgs in data.items():

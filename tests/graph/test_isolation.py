@@ -1,0 +1,75 @@
+"""Isolation and determinism: runs at once never see each other; machine load changes nothing."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+
+from spacecraft_sim import scenario as sc
+from spacecraft_sim.simulate import simulate
+
+from .conftest import read_bag, short_scenario
+
+
+def _popen(args, cwd):
+    env = dict(os.environ)
+    env.pop("ROS_DOMAIN_ID", None)
+    return subprocess.Popen([sys.executable, "-m", "spacecraft_sim_nodes.cli", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env, cwd=str(cwd))
+
+
+@pytest.mark.ros
+def test_two_runs_at_once_do_not_see_each_other(tmp_path):
+    a = short_scenario(tmp_path, "30 s")
+    b_dir = tmp_path / "b"
+    b_dir.mkdir()
+    b = short_scenario(b_dir, "20 s")
+    d = yaml.safe_load(b.read_text())
+    d["torques"] = {"gravity_gradient": {}}
+    b.write_text(yaml.safe_dump(d))
+    pa = _popen(["run", str(a), "--bag", str(tmp_path / "bag_a"), "--layout", "multi", "--no-progress"], tmp_path)
+    pb = _popen(["run", str(b), "--bag", str(tmp_path / "bag_b"), "--layout", "multi", "--no-progress"], tmp_path)
+    out_a, err_a = pa.communicate(timeout=300)
+    out_b, err_b = pb.communicate(timeout=300)
+    assert pa.returncode == 0 and pb.returncode == 0, err_a + err_b
+    dom_a = re.search(r"ROS domain (\d+)", out_a).group(1)
+    dom_b = re.search(r"ROS domain (\d+)", out_b).group(1)
+    assert dom_a != dom_b
+    bag_a, bag_b = read_bag(tmp_path / "bag_a"), read_bag(tmp_path / "bag_b")
+    assert len(bag_a["/plant/state"]) == 301 and len(bag_b["/plant/state"]) == 201
+    assert "/torque/eddy_current" not in bag_b
+    # Each bag equals its own scenario's plain loop: nothing of the other run leaked in.
+    for path, bag in ((b, bag_b), (a, bag_a)):
+        ref = simulate(sc.load(path))
+        w = np.array([[m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z]
+                      for _, m in bag["/plant/state"]])
+        assert np.array_equal(w, ref.omega)
+
+
+@pytest.mark.ros
+def test_same_values_under_load(tmp_path):
+    """Two busy processes load both cores during a process-per-node run: values are unchanged."""
+    path = short_scenario(tmp_path, "20 s")
+    burners = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        p = _popen(["run", str(path), "--bag", str(tmp_path / "bag"), "--layout", "multi", "--no-progress"], tmp_path)
+        out, err = p.communicate(timeout=300)
+    finally:
+        for b in burners:
+            b.kill()
+            b.wait()
+    assert p.returncode == 0, err
+    bag = read_bag(tmp_path / "bag")
+    ref = simulate(sc.load(path))
+    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                   m.pose.pose.orientation.z] for _, m in bag["/plant/state"]])
+    assert np.array_equal(q, ref.q)
+    for source in ("residual_magnetic", "eddy_current", "gravity_gradient"):
+        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in bag[f"/torque/{source}"]])
+        assert np.array_equal(tau, ref.torques[source]), source
