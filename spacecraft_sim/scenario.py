@@ -254,8 +254,7 @@ class Scenario:
 
 def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenario:
     d = TOP.parse("", data)
-    if d["epoch"]:
-        _check_epoch(d["epoch"])
+    _check_epoch(d["epoch"], d["duration"], d["environment"]["magnetic_field"])
     step = d["step"]
     integ = d["integration_step"] or step
     substeps = max(1, round(step / integ))
@@ -279,13 +278,26 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
     )
 
 
-def _check_epoch(text: str) -> None:
-    from datetime import datetime
+IGRF_YEARS = (1900, 2030)
+"""IGRF-14's validity: 1900.0 to 2030.0 (its secular variation runs to 2030)."""
+
+
+def _check_epoch(text: str, duration: float, field_model: str) -> None:
+    from datetime import datetime, timedelta, timezone
 
     try:
-        datetime.fromisoformat(text.replace("Z", "+00:00"))
+        epoch = datetime.fromisoformat(text.replace("Z", "+00:00"))
     except ValueError:
         raise ScenarioError("epoch", f"{text!r} is not an ISO-8601 UTC time like 2026-03-21T03:00:00Z") from None
+    if epoch.tzinfo is None:
+        epoch = epoch.replace(tzinfo=timezone.utc)
+    end = epoch + timedelta(seconds=duration)
+    lo, hi = IGRF_YEARS
+    if field_model in ("igrf", "dipole", "centred_dipole") and not (epoch.year >= lo and end.year < hi):
+        raise ScenarioError(
+            "epoch", f"the run ({epoch.date()} to {end.date()}) must lie within IGRF-14's {lo}-{hi} "
+            f"for magnetic_field: {field_model}"
+        )
 
 
 def load(path: str | Path) -> Scenario:

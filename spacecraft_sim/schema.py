@@ -65,7 +65,7 @@ class Q:
             else:
                 parts.append(f"value {'<' if self.hi_open else '<='} {fmt(self.hi)}")
         rng = parts[0] if parts else "any value"
-        return f"allowed: {rng}" + (f", in a unit of {self.unit}" if self.unit else "")
+        return f"allowed: {rng}" + (f", in any unit convertible to {self.unit}" if self.unit else "")
 
 
 @dataclass(frozen=True)

@@ -80,6 +80,7 @@ REJECTED = [
     ("torques.eddy_current.model", "cube", "torques.eddy_current.model", "not one of"),
     ("torques.warp_drive", {}, "torques.warp_drive", "unknown key"),
     ("epoch", "yesterday", "epoch", "ISO-8601"),
+    ("epoch", "2031-01-01T00:00:00Z", "epoch", "IGRF-14"),
     ("environment.magnetic_field", "igrf99", "environment.magnetic_field", "not one of"),
 ]
 
