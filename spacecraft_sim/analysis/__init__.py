@@ -1,0 +1,41 @@
+"""Analysis of simulated runs (ROS-free): attitude deviations against an untorqued twin."""
+
+from .deviations import (
+    ANGLES,
+    PAPER_SUSPECT,
+    PAPER_TABLE2,
+    PAPER_TABLE3,
+    PAPER_TIMES_MIN,
+    Deviations,
+    TableRow,
+    additive_residual,
+    deviations,
+    euler312_series,
+    inertial_momentum,
+    momentum_precession,
+    prediction_time,
+    spin_rate_change,
+    table,
+    to_csv,
+    to_markdown,
+)
+
+__all__ = [
+    "ANGLES",
+    "PAPER_SUSPECT",
+    "PAPER_TABLE2",
+    "PAPER_TABLE3",
+    "PAPER_TIMES_MIN",
+    "Deviations",
+    "TableRow",
+    "additive_residual",
+    "deviations",
+    "euler312_series",
+    "inertial_momentum",
+    "momentum_precession",
+    "prediction_time",
+    "spin_rate_change",
+    "table",
+    "to_csv",
+    "to_markdown",
+]
