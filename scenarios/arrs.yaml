@@ -6,9 +6,12 @@
 name: arrs
 description: ARRS spinner, seed 000 Table 1, five environmental torques (this issue wires three)
 
-# ASSUMED: the paper gives the phasing (3:00 a.m./p.m. node) but no date.  A March equinox day puts
-# the sun near the orbit plane's 3 a.m./3 p.m. geometry for RAAN 45 deg.
-epoch: "2026-03-20T03:00:00Z"
+# ASSUMED: the paper gives the phasing (a 3:00 p.m. ascending node for RAAN 45 deg) but no date or
+# time of day.  The phasing puts the sun at right ascension ~0 (a March equinox); the year is the
+# paper's era (its field: IGRF at 1975); the time of day (the geographic longitude of the ground
+# track) is the one whose eddy-current spin decay best matches the paper's own Table 2 column
+# (least squares over 5..45 min; README "What the ARRS scenario assumes").
+epoch: "1975-03-21T12:40:00Z"
 duration: 45 min        # the paper's Tables 2-3 run to 45 min
 step: 0.1 s             # exchange interval of the node graph (torques are evaluated at this rate)
 integration_step: 0.1 s # the plant's RK4 step (a whole fraction of step)
