@@ -4,6 +4,8 @@
     spacecraft-sim graph SCENARIO            # the nodes and ROS parameters a launch file would use
     spacecraft-sim node NAME [--ros-args ...] # one node alone (environment, plant, recorder, torque_*)
     spacecraft-sim bag check DIR [--recover]
+    spacecraft-sim deviations SCENARIO --out DIR [--combo a,b] [--jobs N]   # seed 000 Tables 2-3
+    spacecraft-sim deviations --from-bags BAG... --reference BAG --out DIR  # any recorded runs
 """
 
 from __future__ import annotations
@@ -40,6 +42,17 @@ def _parser() -> argparse.ArgumentParser:
     n = sub.add_parser("node", help="run one node alone, e.g. to replace it by hand")
     n.add_argument("name", choices=sorted(NODE_MODULES))
     n.add_argument("ros_args", nargs=argparse.REMAINDER, help="--ros-args -p key:=value ...")
+    d = sub.add_parser("deviations", help="attitude deviations of each torque against an untorqued twin")
+    d.add_argument("scenario", nargs="?", help="scenario to run the campaign for")
+    d.add_argument("--out", required=True, help="report folder (bags go in OUT/bags)")
+    d.add_argument("--combo", action="append", default=[], help="extra combination, e.g. residual_magnetic,eddy_current")
+    d.add_argument("--jobs", type=int, help="runs in parallel (default: the machine's cores)")
+    d.add_argument("--layout", choices=("single", "multi"), default="single")
+    d.add_argument("--duration", type=float, help="simulated seconds (overrides the scenario)")
+    d.add_argument("--from-bags", nargs="+", metavar="BAG", help="analyse recorded bags instead of running")
+    d.add_argument("--reference", help="with --from-bags: the untorqued bag (default: the one named untorqued)")
+    d.add_argument("--tolerance", type=float, default=14.0, help="prediction-time tolerance, arcsec (default 14)")
+    d.add_argument("--no-progress", action="store_true")
     b = sub.add_parser("bag", help="bag tools")
     bsub = b.add_subparsers(dest="bag_command", required=True)
     c = bsub.add_parser("check", help="verify a bag; --recover finishes an unfinished file")
@@ -94,6 +107,8 @@ def main(argv: list[str] | None = None) -> int:
 
         module = importlib.import_module(f"spacecraft_sim_nodes.{NODE_MODULES[args.name]}")
         return int(module.main([sys.argv[0], *args.ros_args]))
+    if args.command == "deviations":
+        return _deviations(args)
     if args.command == "bag":
         from spacecraft_sim.bag.check import check_bag, recover_bag
 
@@ -101,6 +116,38 @@ def main(argv: list[str] | None = None) -> int:
         print(report)
         return 0 if report.ok else 1
     return 2
+
+
+def _deviations(args: argparse.Namespace) -> int:
+    from spacecraft_sim.analysis.report import write_report
+
+    out = Path(args.out)
+    if args.from_bags:
+        bags = {Path(b).name: Path(b) for b in args.from_bags}
+        reference = Path(args.reference).name if args.reference else "untorqued"
+        if args.reference:
+            bags.setdefault(reference, Path(args.reference))
+        if reference not in bags:
+            print("error: name the untorqued bag with --reference BAG", file=sys.stderr)
+            return 2
+    elif args.scenario:
+        _load(args.scenario, args.duration)  # validate before starting anything
+        from .campaign import run_campaign
+
+        combos = [tuple(c.split(",")) for c in args.combo]
+        try:
+            bags = run_campaign(args.scenario, out, combos=combos, jobs=args.jobs, layout=args.layout,
+                                duration=args.duration, progress=not args.no_progress)
+        except (ValueError, RuntimeError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 1
+        reference = "untorqued"
+    else:
+        print("error: give a SCENARIO or --from-bags BAG...", file=sys.stderr)
+        return 2
+    report = write_report(bags, out, reference=reference, tolerance_arcsec=args.tolerance)
+    print(report.read_text())
+    return 0
 
 
 if __name__ == "__main__":

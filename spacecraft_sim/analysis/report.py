@@ -1,0 +1,257 @@
+"""The deviation report of seed 000, from bags: Tables 2 and 3, the additive property, prediction
+times, spin-rate change, momentum precession, and figures.
+
+``write_report(bags, out, reference="untorqued")`` reads every bag (any recorded run holding the
+documented topics), aligns them on simulated time, differences each against the reference and
+writes ``OUT/report.md``, ``OUT/table2.csv``, ``OUT/table3.csv`` and ``OUT/figures/*.png``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..constants import ARCSEC, FT_LBF, RPM
+from .bags import RecordedRun, align, load_run
+from .deviations import (
+    PAPER_SUSPECT,
+    PAPER_TABLE2,
+    PAPER_TABLE3,
+    PAPER_TIMES_MIN,
+    Deviations,
+    additive_residual,
+    deviations,
+    momentum_precession,
+    prediction_time,
+    spin_rate_change,
+    table,
+    to_csv,
+    to_markdown,
+)
+
+PAPER_ORDER = ("residual_magnetic", "eddy_current", "gravity_gradient", "aerodynamic", "solar_pressure")
+"""Seed 000's numbering 1-5 of the torques."""
+PAPER_NAME = {"solar_pressure": "solar"}
+COMBO_PAPER_NAME = {
+    "residual_magnetic+eddy_current": "sum_1_2",
+    "residual_magnetic+eddy_current+solar_pressure": "sum_1_2_5",
+}
+
+CONVENTIONS = """\
+- Angles are seed 000's 3-1-2 sequence from inertial (eci) to body: psi about the inertial Z axis,
+  phi about the first-displaced x axis, theta about the second-displaced y axis (the spin axis).
+- Every deviation is **run minus untorqued reference**, on the same simulated-time grid, in arcsec
+  (a spin decay is a negative delta-theta, as in the paper).
+- "sum of singles" is the sum of each torque's deviation alone (the paper's "Sum, 1-5"); the
+  additive residual is max |total - sum of singles| over the run.
+- Prediction time: the first time at which a reduced model (a combination run, and the sum of its
+  singles) departs from the all-torque run by more than the tolerance in delta-theta or delta-phi.
+- Momentum precession: angle between the inertial angular-momentum vectors of run and reference.
+"""
+
+
+def _paper_name(name: str) -> str:
+    return PAPER_NAME.get(name, name)
+
+
+def write_report(
+    bags: dict[str, Path], out: str | Path, *, reference: str = "untorqued", tolerance_arcsec: float = 14.0
+) -> Path:
+    out = Path(out)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
+    names = list(bags)
+    runs = {n: load_run(bags[n]) for n in names}
+    _, aligned = align([runs[n] for n in names])
+    runs = dict(zip(names, aligned))
+    ref = runs[reference]
+    inertia = _inertia(ref)
+    t = ref.t
+    devs: dict[str, Deviations] = {}
+    for n, r in runs.items():
+        if n != reference:
+            devs[n] = deviations(t, r.q, ref.q)
+    singles = [n for n in PAPER_ORDER if n in devs] + [
+        n for n in devs if n not in PAPER_ORDER and "+" not in n and n != "total"
+    ]
+    lines = [f"# Attitude deviations against the untorqued twin ({reference})", ""]
+    scenario_line = _scenario_line(ref)
+    if scenario_line:
+        lines += [scenario_line, ""]
+    lines += ["## Conventions", "", CONVENTIONS, f"Runs: {', '.join(names)}; {len(t)} samples, "
+              f"{t[-1] / 60:.1f} min.", ""]
+
+    # --- Table 2 ------------------------------------------------------------------------------
+    t2 = {_paper_name(n): devs[n] for n in singles}
+    if "total" in devs:
+        t2["total"] = devs["total"]
+    sum_singles = None
+    if singles:
+        sum_singles = devs[singles[0]]
+        for n in singles[1:]:
+            sum_singles = sum_singles + devs[n]
+        t2["sum_1_5"] = sum_singles
+    times = [m for m in PAPER_TIMES_MIN if m * 60 <= t[-1] + 1e-9] or [t[-1] / 60]
+    rows2 = table(t2, times)
+    lines += ["## Table 2: each torque, the total, the sum of singles (arcsec)", "",
+              to_markdown(rows2, paper=PAPER_TABLE2), ""]
+    lines += _difference_block(rows2, PAPER_TABLE2, times)
+    to_csv(rows2, out / "table2.csv")
+
+    # --- Table 3: combinations --------------------------------------------------------------------
+    combos = [n for n in devs if "+" in n]
+    if combos or "total" in devs:
+        t3: dict[str, Deviations] = {}
+        for c in combos:
+            parts = [devs[p] for p in c.split("+") if p in devs]
+            if len(parts) == len(c.split("+")):
+                acc = parts[0]
+                for p in parts[1:]:
+                    acc = acc + p
+                t3[COMBO_PAPER_NAME.get(c, c)] = acc
+            t3[f"{c} (run)"] = devs[c]
+        if "total" in devs:
+            t3["total"] = devs["total"]
+        rows3 = table(t3, times)
+        lines += ["## Table 3: combinations against the total (arcsec)", "",
+                  "Columns `sum_*` add the single-torque runs (the paper's Table 3); `(run)` columns are "
+                  "runs with that combination together.", "", to_markdown(rows3, paper=PAPER_TABLE3), ""]
+        to_csv(rows3, out / "table3.csv")
+
+    # --- Additive property and prediction times -----------------------------------------------
+    if "total" in devs and len(singles) > 1:
+        res = additive_residual(devs["total"], [devs[n] for n in singles])
+        lines += ["## Additive property", "",
+                  "max over the run of |total - sum of singles|, arcsec (the paper: 1.1 in delta-theta, "
+                  "1.0 in delta-phi, 0.5 in delta-psi over 45 min):", "",
+                  "| angle | max residual |", "|---|---:|"]
+        lines += [f"| {a} | {v:.3f} |" for a, v in res.items()] + [""]
+    if "total" in devs:
+        lines += [f"## Prediction time (tolerance {tolerance_arcsec:g} arcsec, delta-theta or delta-phi)", "",
+                  "| model | run | sum of its singles |", "|---|---:|---:|"]
+        for c in combos + singles:
+            run_t = prediction_time(devs[c], devs["total"], tolerance_arcsec * ARCSEC)
+            parts = [devs[p] for p in c.split("+") if p in devs]
+            sum_t = math.nan
+            if "+" in c and len(parts) == len(c.split("+")):
+                acc = parts[0]
+                for p in parts[1:]:
+                    acc = acc + p
+                sum_t = prediction_time(acc, devs["total"], tolerance_arcsec * ARCSEC)
+            lines.append(f"| {c} | {_minutes(run_t)} | {_minutes(sum_t)} |")
+        lines.append("")
+
+    # --- Spin rate and momentum -----------------------------------------------------------------
+    lines += ["## Spin-rate change and angular-momentum precession at the end", "",
+              "| run | delta spin rate, rpm | H precession, arcsec |", "|---|---:|---:|"]
+    for n, r in runs.items():
+        if n == reference:
+            continue
+        dw = spin_rate_change(r.omega, ref.omega)[-1] / RPM
+        prec = momentum_precession(r.q, r.omega, inertia, ref.q, ref.omega)[-1] / ARCSEC
+        lines.append(f"| {n} | {dw:+.3e} | {prec:.2f} |")
+    lines.append("")
+
+    # --- Figures --------------------------------------------------------------------------------
+    figures = _figures(runs, devs, reference, out / "figures")
+    if figures:
+        lines += ["## Figures", ""] + [f"![{f.stem}](figures/{f.name})" for f in figures] + [""]
+
+    lines += ["## Where the paper's printed values are suspect", ""]
+    lines += [f"- {k[0]} {k[1]} {k[2]} at {k[3]} min: {v}" for k, v in PAPER_SUSPECT.items()] + [""]
+    report = out / "report.md"
+    report.write_text("\n".join(lines))
+    return report
+
+
+def _difference_block(rows, paper, times) -> list[str]:  # type: ignore[no-untyped-def]
+    lines = ["Differences from the paper at the last time, arcsec (ours - paper):", ""]
+    last = rows[-1]
+    if last.time_min not in PAPER_TIMES_MIN:
+        return []
+    i = list(PAPER_TIMES_MIN).index(last.time_min)
+    lines += ["| column | delta-theta | delta-phi |", "|---|---:|---:|"]
+    for name in last.d_theta:
+        if name in paper["d_theta"]:
+            dt = last.d_theta[name] - paper["d_theta"][name][i]
+            dp = last.d_phi[name] - paper["d_phi"][name][i] if name in paper["d_phi"] else math.nan
+            lines.append(f"| {name} | {dt:+.1f} | {dp:+.1f} |")
+    return lines + [""]
+
+
+def _minutes(t_s: float) -> str:
+    if math.isnan(t_s):
+        return ""
+    return "beyond the run" if math.isinf(t_s) else f"{t_s / 60:.1f} min"
+
+
+def _inertia(run: RecordedRun) -> np.ndarray:
+    if run.scenario_text:
+        from ..scenario import loads
+
+        try:
+            return loads(run.scenario_text).spacecraft["inertia"]
+        except Exception:  # a user's bag with another scenario format: fall back below
+            pass
+    return np.eye(3)
+
+
+def _scenario_line(run: RecordedRun) -> str:
+    if not run.scenario_text:
+        return ""
+    from ..scenario import loads
+
+    try:
+        s = loads(run.scenario_text)
+    except Exception:
+        return ""
+    return (f"Scenario `{s.name}`: epoch {s.epoch}, step {s.step:g} s, RK4 integration step "
+            f"{s.step / s.integration_substeps:g} s, field {s.environment['magnetic_field']}.")
+
+
+def _figures(runs: dict[str, RecordedRun], devs: dict[str, Deviations], reference: str, folder: Path) -> list[Path]:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return []
+    out = []
+    # Each torque's body components and magnitude (the paper's Figs. 2-8), from its single run.
+    for name, run in runs.items():
+        for source, tau in run.torques.items():
+            if source != name:
+                continue
+            fig, ax = plt.subplots(figsize=(8, 4))
+            tt = run.t / 60
+            for k, lab in enumerate("xyz"):
+                ax.plot(tt, tau[:, k] / FT_LBF, lw=0.6, label=f"T{lab}")
+            ax.plot(tt, np.linalg.norm(tau, axis=1) / FT_LBF, "k", lw=0.8, label="|T|")
+            ax.set_xlabel("time, min")
+            ax.set_ylabel("torque, ft-lb (body axes)")
+            ax.set_title(f"{source} torque")
+            ax.legend(loc="upper right", fontsize=8)
+            fig.tight_layout()
+            path = folder / f"torque_{source}.png"
+            fig.savefig(path, dpi=110)
+            plt.close(fig)
+            out.append(path)
+    if devs:
+        fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+        for name, d in devs.items():
+            for ax, a in zip(axes, ("d_theta", "d_phi", "d_psi")):
+                ax.plot(d.t / 60, d.angle(a) / ARCSEC, lw=0.8, label=name)
+        for ax, a in zip(axes, ("delta-theta", "delta-phi", "delta-psi")):
+            ax.set_ylabel(f"{a}, arcsec")
+            ax.grid(alpha=0.3)
+        axes[0].legend(fontsize=7, ncol=2)
+        axes[-1].set_xlabel("time, min")
+        fig.suptitle(f"deviations against {reference}")
+        fig.tight_layout()
+        path = folder / "deviations.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        out.append(path)
+    return out
