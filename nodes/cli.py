@@ -22,6 +22,8 @@ NODE_MODULES = {
     "torque_residual_magnetic": "torque_residual_magnetic",
     "torque_eddy_current": "torque_eddy_current",
     "torque_gravity_gradient": "torque_gravity_gradient",
+    **{f"sensor_{s}": f"sensor_{s}" for s in
+       ("magnetometer", "horizon", "spinner_horizon", "sun_sensor", "sun_mapper", "star_mapper")},
 }
 
 

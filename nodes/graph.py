@@ -12,9 +12,11 @@ from typing import Any
 
 from spacecraft_sim.initial import initial_state, orbit_elements
 from spacecraft_sim.scenario import Scenario
+from spacecraft_sim.sensors.registry import sensor_params, steps_between_samples
 from spacecraft_sim.torques import source_params
 
 from . import topics
+from .sensor_node import SENSOR_TYPES, sensor_topic
 
 TORQUE_NODES = {
     "residual_magnetic": ("torque_residual_magnetic", "ResidualMagneticNode"),
@@ -35,11 +37,29 @@ class NodeSpec:
         return [python, "-m", f"spacecraft_sim_nodes.{self.module}", "--ros-args", "--params-file", params_file]
 
 
-def recorded_topics(scenario: Scenario) -> dict[str, str]:
-    """Topic -> type of everything the recorder writes (all lock-stepped: one message per step)."""
-    out = dict(topics.TYPES)
+SENSOR_NODES = {
+    "magnetometer": "MagnetometerNode",
+    "horizon": "HorizonNode",
+    "spinner_horizon": "SpinnerHorizonNode",
+    "sun_sensor": "SunSensorNode",
+    "sun_mapper": "SunMapperNode",
+    "star_mapper": "StarMapperNode",
+}
+"""Sensor -> node class (module ``sensor_<name>``)."""
+
+
+def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int]]:
+    """Topic -> (type, last stamp) of everything the recorder writes.
+
+    Lock-stepped topics have one message per exchange step (last stamp: the end); a sensor has one
+    per sample step (last stamp: its last sample at or before the end)."""
+    end = scenario.end_ns
+    out = {t: (ty, end) for t, ty in topics.TYPES.items()}
     for source in scenario.torques:
-        out[topics.torque(source)] = topics.TORQUE_TYPE
+        out[topics.torque(source)] = (topics.TORQUE_TYPE, end)
+    for name, cfg in scenario.sensors.items():
+        every = steps_between_samples(cfg["rate"], scenario.step)
+        out[sensor_topic(name)] = (SENSOR_TYPES[name], (scenario.steps // every) * every * scenario.step_ns)
     return out
 
 
@@ -77,6 +97,9 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
     for source in scenario.torques:
         module, cls = TORQUE_NODES[source]
         specs.append(NodeSpec(f"torque_{source}", module, cls, source_params(source, scenario)))
+    for name in scenario.sensors:
+        params = {"seed": scenario.seed, "step_ns": step_ns, **sensor_params(name, scenario)}
+        specs.append(NodeSpec(f"sensor_{name}", f"sensor_{name}", SENSOR_NODES[name], params))
     recording = bag is not None and scenario.recorder["enabled"]
     specs.append(
         NodeSpec(
@@ -94,7 +117,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                 "torque_hold": scenario.plant["torque_hold"],
                 "input_timeout": scenario.plant["input_timeout"],
                 "min_clock_subscribers": 1 + int(recording),
-                "min_state_subscribers": len(scenario.torques) + int(recording),
+                "min_state_subscribers": len(scenario.torques) + len(scenario.sensors) + int(recording),
                 "wait_for_recorder": recording,
             },
         )
@@ -107,7 +130,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                 "RecorderNode",
                 {
                     "bag": str(bag),
-                    "topics": [f"{t}:{ty}" for t, ty in recorded_topics(scenario).items()],
+                    "topics": [f"{t}:{ty}:{last}" for t, (ty, last) in recorded_topics(scenario).items()],
                     "end_ns": end_ns,
                     "scenario_text": scenario.source_text,
                     "chunk_size": scenario.recorder["chunk_size"],

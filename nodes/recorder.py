@@ -24,7 +24,7 @@ from .main import run_node
 
 DEFAULTS: dict[str, Any] = {
     "bag": "bag",
-    "topics": [""],
+    "topics": [""],  # "name:type[:last stamp ns]" (default last stamp: end_ns)
     "end_ns": -1,
     "scenario_text": "",
     "chunk_size": 262144,
@@ -58,8 +58,10 @@ class RecorderNode(SimNode):
         self.last: dict[str, int] = {}
         self.counts: dict[str, int] = {}
         self.progress_pub = self.create_publisher(Clock, topics.RECORDER_PROGRESS, DATA_QOS)
+        self.final: dict[str, int] = {}
         for spec in specs:
-            name, _, type_name = spec.partition(":")
+            name, type_name, *rest = spec.split(":")
+            self.final[name] = int(rest[0]) if rest else self.end_ns
             self.writer.add_topic(name, type_name, [QOS_DICT])
             self.last[name] = -1
             self.counts[name] = 0
@@ -85,11 +87,11 @@ class RecorderNode(SimNode):
             ack = Clock()
             set_stamp(ack.clock, t_ns)
             self.progress_pub.publish(ack)
-        if self.end_ns >= 0 and not self.finished and all(v >= self.end_ns for v in self.last.values()):
+        if self.end_ns >= 0 and not self.finished and all(v >= self.final[t] for t, v in self.last.items()):
             self.finished = True
 
     def behind(self) -> dict[str, int]:
-        return {t: v for t, v in self.last.items() if v < self.end_ns}
+        return {t: v for t, v in self.last.items() if v < self.final[t]}
 
     def close(self) -> None:
         if not self.closed:

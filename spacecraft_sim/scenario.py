@@ -162,6 +162,49 @@ def _check_eddy(path: str, d: dict[str, Any]) -> None:
         raise ScenarioError(path + ".p", "missing (required by model: three_coefficient)")
 
 
+RATE = Q("Hz", lo=0.0, lo_open=True)
+SENSORS = Named(
+    {
+        "magnetometer": Section(
+            {"rate": required(RATE), "noise_std": default(Q("T", lo=0.0), 0.0), "bias": default(Arr("T", (3,)), [0, 0, 0])},
+            doc="three-axis magnetometer: B in the body frame + bias + white noise",
+        ),
+        "horizon": Section(
+            {"rate": required(RATE), "noise_std": default(Q("rad", lo=0.0), 0.0), "bias": default(Q("rad"), 0.0)},
+            doc="three-axis craft: roll and pitch against LVLH (boresight body +z, roll axis +x)",
+        ),
+        "spinner_horizon": Section(
+            {
+                "rate": required(RATE),
+                "noise_std": default(Q("rad", lo=0.0), 0.0),
+                "bias": default(Q("rad"), 0.0),
+                "mount_angle": optional(Q(lo=0.0, hi=math.pi, **ANGLE)),
+            },
+            doc="spinner: roll error = 90 deg - nadir angle of the spin axis",
+        ),
+        "sun_sensor": Section(
+            {"rate": required(RATE), "noise_std": default(Q("rad", lo=0.0), 0.0)},
+            doc="sun unit vector in the body; invalid in eclipse",
+        ),
+        "sun_mapper": Section(
+            {
+                "rate": required(RATE),
+                "timing_noise_std": default(Q("s", lo=0.0), 0.0),
+                "tilt": optional(Q(lo=0.0, hi=math.pi / 2, hi_open=True, **ANGLE)),
+            },
+            doc="V-slit sun mapper of a spinner: transit times",
+        ),
+        "star_mapper": Section(
+            {
+                "rate": required(RATE),
+                "timing_noise_std": default(Q("s", lo=0.0), 0.0),
+                "limiting_magnitude": default(Q("", lo=-2.0, hi=8.0), 3.5),
+            },
+            doc="slit star mapper of a spinner: transit times, star ids and magnitudes",
+        ),
+    }
+)
+
 PLANT = Section(
     {
         "torque_hold": default(Choice(("linear", "zoh")), "linear"),
@@ -204,6 +247,7 @@ TOP = Section(
         "environment": default(ENVIRONMENT, {}),
         "spacecraft": required(SPACECRAFT),
         "torques": default(TORQUES, {}),
+        "sensors": default(SENSORS, {}),
         "plant": default(PLANT, {}),
         "recorder": default(RECORDER, {}),
     },
@@ -226,6 +270,7 @@ class Scenario:
     environment: dict[str, Any]
     spacecraft: dict[str, Any]
     torques: dict[str, dict[str, Any]]
+    sensors: dict[str, dict[str, Any]]
     plant: dict[str, Any]
     recorder: dict[str, Any]
     source_text: str = ""
@@ -256,6 +301,13 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
     d = TOP.parse("", data)
     _check_epoch(d["epoch"], d["duration"], d["environment"]["magnetic_field"])
     step = d["step"]
+    for name, cfg in d["sensors"].items():
+        every = 1.0 / (cfg["rate"] * step)
+        if every < 1.0 - 1e-9 or abs(every - round(every)) > 1e-9 * every:
+            raise ScenarioError(
+                f"sensors.{name}.rate",
+                f"{cfg['rate']:g} Hz must be the exchange rate {1 / step:g} Hz divided by a whole number",
+            )
     integ = d["integration_step"] or step
     substeps = max(1, round(step / integ))
     return Scenario(
@@ -270,6 +322,7 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
         environment=d["environment"],
         spacecraft=d["spacecraft"],
         torques=d["torques"],
+        sensors=d["sensors"],
         plant=d["plant"],
         recorder=d["recorder"],
         source_text=source_text,

@@ -1,0 +1,109 @@
+"""The shape every sensor node shares: at each of its sample steps, read the true state and
+environment of that stamp, call one sensor model, publish the stamped measurement.
+
+Sensors see only ``/plant/state`` and ``/env/*``; they publish ``/sensors/<name>`` every
+``every`` exchange steps (their rate), stamped with the step they sampled.  The plant does not
+wait for sensors; the controller and actuator chain does (``msgs_doc/``).
+"""
+
+from __future__ import annotations
+
+import struct
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import Vector3Stamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import MagneticField, PointCloud2, PointField
+
+from spacecraft_sim.sensors.registry import build_sensor
+
+from . import topics
+from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
+from .torque_node import FIELD_TOPIC, environment_from_messages
+
+TRANSIT = struct.Struct("<dIIf")
+"""One transit in a PointCloud2 row: time (float64, s since the epoch), slit (uint32), star id
+(uint32, 0 for the sun), magnitude (float32)."""
+TRANSIT_FIELDS = [
+    PointField(name="time", offset=0, datatype=PointField.FLOAT64, count=1),
+    PointField(name="slit", offset=8, datatype=PointField.UINT32, count=1),
+    PointField(name="star_id", offset=12, datatype=PointField.UINT32, count=1),
+    PointField(name="magnitude", offset=16, datatype=PointField.FLOAT32, count=1),
+]
+
+
+def sensor_topic(name: str) -> str:
+    return f"/sensors/{name}"
+
+
+SENSOR_TYPES = {
+    "magnetometer": "sensor_msgs/msg/MagneticField",
+    "horizon": "geometry_msgs/msg/Vector3Stamped",
+    "spinner_horizon": "geometry_msgs/msg/Vector3Stamped",
+    "sun_sensor": "geometry_msgs/msg/Vector3Stamped",
+    "sun_mapper": "sensor_msgs/msg/PointCloud2",
+    "star_mapper": "sensor_msgs/msg/PointCloud2",
+}
+
+
+class SensorNode(SimNode):
+    sensor: str = ""
+    defaults: dict[str, Any] = {}
+
+    def __init__(self, **kwargs: Any):
+        base = {"seed": 0, "step_ns": 100_000_000, **self.defaults}
+        super().__init__(f"sensor_{self.sensor}", base, **kwargs)
+        self.step_ns = int(self.param("step_ns"))
+        params = {k: self.param(k) for k in self.defaults}
+        self.model = build_sensor(self.sensor, params, int(self.param("seed")), self.step_ns * 1e-9)
+        self.noise_std = float(params.get("noise_std", 0.0))
+        self.topic = sensor_topic(self.sensor)
+        self.pub = self.create_publisher(message_class(SENSOR_TYPES[self.sensor]), self.topic, DATA_QOS)
+        env_topics = tuple(dict.fromkeys(FIELD_TOPIC[f] for f in self.model.needs))
+        self.inputs = StampedInputs((topics.STATE, *env_topics))
+        self.create_subscription(Odometry, topics.STATE, lambda m: self.on_input(topics.STATE, m), DATA_QOS)
+        for topic in env_topics:
+            cls = message_class(topics.ENVIRONMENT_TOPICS[topic])
+            self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
+        self.previous: tuple[float, np.ndarray] | None = None
+
+    def on_input(self, topic: str, msg: Any) -> None:
+        self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)
+        for t_ns, msgs in self.inputs.complete():
+            if (t_ns // self.step_ns) % self.model.every:
+                continue
+            state = msgs[topics.STATE]
+            q = quat_from_msg(state.pose.pose.orientation)
+            t = t_ns * 1e-9
+            reading = self.model.read(t, q, vec(state.twist.twist.angular), environment_from_messages(msgs),
+                                      self.previous)
+            self.previous = (t, q)
+            self.send(self.pub, self.message(t_ns, reading))
+
+    def message(self, t_ns: int, reading: Any) -> Any:
+        if self.model.kind == "transits":
+            msg = PointCloud2()
+            msg.header.frame_id = "body"
+            msg.height, msg.width = 1, len(reading.transits)
+            msg.fields = TRANSIT_FIELDS
+            msg.is_bigendian, msg.point_step, msg.is_dense = False, TRANSIT.size, True
+            msg.row_step = TRANSIT.size * msg.width
+            msg.data = b"".join(TRANSIT.pack(*row) for row in reading.transits)
+        elif self.sensor == "magnetometer":
+            msg = MagneticField()
+            msg.header.frame_id = "body"
+            set_vec(msg.magnetic_field, reading.vector)
+            var = self.noise_std**2
+            msg.magnetic_field_covariance = [var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, var]
+        else:
+            msg = Vector3Stamped()
+            if self.model.kind == "angles":
+                msg.header.frame_id = "lvlh"
+                a = reading.angles if reading.valid else (float("nan"), float("nan"))
+                set_vec(msg.vector, (a[0], a[1], 0.0))
+            else:
+                msg.header.frame_id = "body"
+                set_vec(msg.vector, reading.vector if reading.valid else (0.0, 0.0, 0.0))
+        set_stamp(msg.header.stamp, t_ns)
+        return msg

@@ -1,0 +1,27 @@
+"""Sun sensor node: the sun unit vector in the body (zero in eclipse).
+
+Parameters (SI): ``DEFAULTS`` plus ``seed`` and ``step_ns``; ``spacecraft-sim graph SCENARIO`` prints a scenario's.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from .main import run_node
+from .sensor_node import SensorNode
+
+DEFAULTS: dict[str, Any] = {"rate": 10.0, "noise_std": 0.0}
+
+
+class SunSensorNode(SensorNode):
+    sensor = "sun_sensor"
+    defaults = DEFAULTS
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(SunSensorNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
