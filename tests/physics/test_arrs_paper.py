@@ -1,0 +1,61 @@
+"""ARRS against seed 000's Table 2 at 45 min, and converged numerics.
+
+The Table 2 checks run the paper's full 45 minutes (plain loop, ~1 min).  The step-halving check
+runs 10 minutes in the suite; ``SCSIM_FULL=1`` runs it over the full 45:
+
+    SCSIM_FULL=1 .venv/bin/python -m pytest tests/physics/test_arrs_paper.py
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from pathlib import Path
+
+import pytest
+
+from spacecraft_sim import scenario as sc
+from spacecraft_sim.analysis.deviations import PAPER_TABLE2, deviations
+from spacecraft_sim.constants import ARCSEC
+from spacecraft_sim.simulate import simulate
+
+ARRS = Path(__file__).resolve().parents[2] / "scenarios" / "arrs.yaml"
+FULL = os.environ.get("SCSIM_FULL") == "1"
+
+
+@functools.lru_cache(maxsize=None)
+def _scenario(minutes: int, field: str = "igrf", step: str = "0.1 s"):
+    base = sc.load(ARRS)
+    env = dict(base.raw["environment"], magnetic_field=field)
+    return base.with_overrides(duration=f"{minutes} min", environment=env, step=step, integration_step=step)
+
+
+@functools.lru_cache(maxsize=None)
+def _run(minutes: int, field: str, step: str, source: str | None):
+    return simulate(_scenario(minutes, field, step), sources=[] if source is None else [source])
+
+
+def _end_deviation(minutes, source, field="igrf", step="0.1 s"):
+    ref, run = _run(minutes, field, step, None), _run(minutes, field, step, source)
+    d = deviations(ref.t, run.q, ref.q)
+    return d.d_theta[-1] / ARCSEC, d.d_phi[-1] / ARCSEC
+
+
+@pytest.mark.parametrize(
+    "source,field,tolerance",
+    [("eddy_current", "igrf", 0.05), ("eddy_current", "dipole", 0.10), ("residual_magnetic", "igrf", 0.20)],
+)
+def test_45_minute_spin_decay_matches_table_2(source, field, tolerance):
+    d_theta, _ = _end_deviation(45, source, field)
+    paper = PAPER_TABLE2["d_theta"][source][-1]
+    print(f"{source} ({field}) d_theta at 45 min: {d_theta:.1f} arcsec, paper {paper}")
+    assert d_theta == pytest.approx(paper, rel=tolerance)
+
+
+def test_halving_the_step_changes_no_entry_by_more_than_a_tenth_of_an_arcsec():
+    """Converged numerics: exchange and integration steps 0.1 s -> 0.05 s."""
+    minutes = 45 if FULL else 10
+    for source in ("eddy_current", "residual_magnetic", "gravity_gradient"):
+        a = _end_deviation(minutes, source, step="0.1 s")
+        b = _end_deviation(minutes, source, step="0.05 s")
+        assert abs(a[0] - b[0]) < 0.1 and abs(a[1] - b[1]) < 0.1, (source, a, b)
