@@ -38,7 +38,7 @@ spacecraft:
   initial:
     spin_rate: 3 rpm                  # Table 1
     tilt_from_orbit_normal: 7.5 deg   # "principal y axis misaligned to the orbit normal by ~7.5 deg"
-    tilt_azimuth: 0 deg               # ASSUMED: tilted toward the radial direction at the epoch
+    tilt_azimuth: 270 deg             # ASSUMED: tilted toward -along-track at the epoch (see README)
     cone_angle: 0.61 deg              # "a cone angle of 0.61 deg was obtained"
     spin_phase: 0 deg                 # ASSUMED
 

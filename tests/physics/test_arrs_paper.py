@@ -59,3 +59,10 @@ def test_halving_the_step_changes_no_entry_by_more_than_a_tenth_of_an_arcsec():
         a = _end_deviation(minutes, source, step="0.1 s")
         b = _end_deviation(minutes, source, step="0.05 s")
         assert abs(a[0] - b[0]) < 0.1 and abs(a[1] - b[1]) < 0.1, (source, a, b)
+
+
+def test_45_minute_gravity_gradient_spin_change_is_small():
+    """Table 2: gravity gradient changes theta by at most a few arcsec (+0.10 at 45 min)."""
+    d_theta, d_phi = _end_deviation(45, "gravity_gradient")
+    assert abs(d_theta) < 3.0
+    assert d_phi > 0.0  # the paper's delta-phi grows positive (+33.0 at 45 min)
