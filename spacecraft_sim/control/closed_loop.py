@@ -1,0 +1,409 @@
+"""Closed-loop harness (ROS-free): rigid body + environment + sensors + magnetic actuator + controller.
+
+A plain, deterministic loop (seeded ``numpy`` generators, fixed-step RK4) for the spinner magnetic
+control scenario (seed 002, second paper; ``scenarios/spinner_magnetic_control.yaml``).  The ROS
+graph will run the same pieces as nodes; this loop is the reference it must reproduce.
+
+Per control step ``k`` (``t_k = k * step``):
+
+1. sensors read the true state at ``t_k``: magnetometer (every step), rate gyro (every step),
+   horizon-sensor roll error (every ``horizon_period`` seconds, rounded to whole steps);
+2. ``controller.step(t_k, measurements)`` returns the dipole command;
+3. the command enters the latency FIFO (:func:`~spacecraft_sim.torques.magnetic_actuator.command_queue`)
+   and the dipole popped from it is held in the body over ``[t_k, t_{k+1})`` -- a command
+   computed from measurements stamped ``t_k`` acts over ``[t_{k+1+L}, t_{k+2+L})``;
+4. the plant integrates ``substeps`` RK4 steps with the torque ``m x B_body(t, q)`` (the field
+   interpolated linearly in eci between ``t_k`` and ``t_{k+1}``, rotated into the body with each
+   stage's attitude) plus, optionally, the gravity-gradient torque.
+
+Recorded: spin-axis angle to the orbit normal (the body spin axis, so nutation shows), spin rate,
+applied dipole, mode, true and estimated yaw/roll, and the dipole "energy"
+``E2 = int |m|^2 dt`` (A^2 m^4 s; proportional to the coil's ohmic energy ``R I^2`` for a fixed
+coil) beside ``E1 = int |m| dt`` (A m^2 s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import quaternion as quat
+from ..constants import MU_EARTH
+from ..dynamics import RigidBody
+from ..environment import EnvironmentConfig, EnvironmentModel
+from ..initial import orbit_elements, spinner_initial_state
+from ..orbit import KeplerElements, elements_to_state
+from ..sensors import Magnetometer, SpinnerHorizonSensor
+from ..torques.magnetic_actuator import MagneticActuator, command_queue
+from ._vec import cross
+from .magnetic_controller import (
+    ControllerParams,
+    SimpleMagneticController,
+    SpinnerMagneticController,
+)
+
+Array = NDArray[np.float64]
+
+__all__ = [
+    "ClosedLoopConfig",
+    "ClosedLoopResult",
+    "load_config",
+    "make_controller",
+    "plant_derivative",
+    "reference_field_fn",
+    "run_closed_loop",
+]
+
+
+@dataclass(frozen=True)
+class ClosedLoopConfig:
+    """Everything the loop needs (SI).  ``initial``: the keys of
+    :func:`spacecraft_sim.initial.spinner_initial_state` (``spin_rate``, ``tilt_from_orbit_normal``,
+    ``tilt_azimuth``, ``cone_angle``, ``spin_phase``)."""
+
+    epoch: str
+    elements: KeplerElements
+    inertia: Array
+    initial: dict[str, float]
+    nominal_spin_rate: float
+    max_dipole: float | tuple[float, float, float]
+    mu: float = MU_EARTH
+    latency_steps: int = 0
+    field_model: str = "dipole"
+    reference_field_model: str = "dipole"
+    gravity_gradient: bool = True
+    horizon_period: float = 6.0
+    roll_noise: float = math.radians(0.1)
+    roll_bias: float = 0.0
+    magnetometer_noise: float = 1e-7
+    gyro_noise: float = 1e-5
+    seed: int = 0
+    substeps: int = 2
+    spin_axis_body: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    controller: dict[str, Any] = field(default_factory=dict)
+    """Overrides of :class:`ControllerParams` fields (SI)."""
+
+
+@dataclass
+class ClosedLoopResult:
+    t: Array
+    angle: Array
+    """Angle (rad) between the body spin axis and the orbit normal."""
+    spin_rate: Array
+    dipole: Array
+    """Dipole applied over ``[t_k, t_{k+1})`` (body, A m^2)."""
+    mode: Array
+    roll_true: Array
+    yaw_true: Array
+    yaw_estimate: Array
+    """NaN for controllers without a filter."""
+    omega: Array
+    """True body rate (rad/s), (N, 3)."""
+    energy_sq: float
+    """``int |m|^2 dt`` of the applied dipole, A^2 m^4 s."""
+    energy_abs: float
+    """``int |m| dt``, A m^2 s."""
+    nominal_spin_rate: float
+    wall_time: float = 0.0
+
+    def settling_time(self, angle_tol: float = math.radians(1.0), spin_tol: float = 0.01) -> float:
+        """First time after which the angle stays below ``angle_tol`` and the relative spin error
+        below ``spin_tol`` to the end of the run (inf if never)."""
+        ok = (self.angle < angle_tol) & (np.abs(self.spin_rate / self.nominal_spin_rate - 1.0) < spin_tol)
+        if not ok[-1]:
+            return math.inf
+        bad = np.nonzero(~ok)[0]
+        return float(self.t[0] if bad.size == 0 else self.t[min(bad[-1] + 1, ok.size - 1)])
+
+    def energy_until(self, t_end: float, squared: bool = True) -> float:
+        """Dipole energy accumulated over ``[0, t_end)``."""
+        dt = np.diff(self.t, append=self.t[-1] + (self.t[1] - self.t[0]))
+        mag = np.linalg.norm(self.dipole, axis=1)
+        sel = self.t < t_end
+        return float(np.sum((mag**2 if squared else mag)[sel] * dt[sel]))
+
+
+def reference_field_fn(config: ClosedLoopConfig, model: str | None = None):
+    """``B_eci(t)`` (N, 3) of the field model ``model`` (default the controller's reference)."""
+    env = EnvironmentModel(
+        EnvironmentConfig(
+            epoch=config.epoch,
+            elements=config.elements,
+            mu=config.mu,
+            field_model=model or config.reference_field_model,
+            shadow="none",
+            atmosphere="none",
+        )
+    )
+    return lambda t: env.sample(t).b_eci
+
+
+def make_controller(config: ClosedLoopConfig, kind: str = "kalman", step: float = 0.5, **overrides: Any):
+    """The paper's (``kind="kalman"``) or the simple (``"simple"``) controller for ``config``."""
+    inertia = np.asarray(config.inertia, dtype=float)
+    s = np.asarray(config.spin_axis_body, dtype=float)
+    ia = float(s @ inertia @ s)
+    it = float(np.trace(inertia) - ia) / 2.0
+    kw: dict[str, Any] = {
+        "axial_inertia": ia,
+        "transverse_inertia": it,
+        "nominal_spin_rate": config.nominal_spin_rate,
+        "max_dipole": config.max_dipole,
+        "control_step": step,
+        "latency_steps": config.latency_steps,
+        "spin_axis_body": tuple(config.spin_axis_body),
+        "roll_sigma": math.hypot(config.roll_noise, 0.5 * math.radians(0.1)),
+    }
+    kw.update(config.controller)
+    kw.update(overrides)
+    params = ControllerParams(**kw)
+    cls = {"kalman": SpinnerMagneticController, "simple": SimpleMagneticController}[kind]
+    return cls(params, config.elements, reference_field_fn(config), mu=config.mu, t0=0.0)
+
+
+def plant_derivative(
+    x: Array, m: Array, b_eci: Array, r_eci: Array, inertia: Array, inv_inertia: Array, mu: float, gg: bool
+) -> Array:
+    """``d[q, w]/dt`` under the dipole ``m`` (body) in the field ``b_eci`` plus gravity gradient.
+
+    The same equations as :meth:`spacecraft_sim.dynamics.RigidBody.derivative` with
+    :func:`~spacecraft_sim.torques.magnetic_actuator.magnetic_torque` and
+    :func:`~spacecraft_sim.torques.gravity_gradient.gravity_gradient_torque` (seed 000, Eq. 9),
+    written with the fast 3-vector cross product (the tests check the agreement).
+    """
+    c = quat.dcm(x[:4])
+    w = x[4:]
+    torque = cross(m, c.T @ b_eci)
+    if gg:
+        rb = c.T @ r_eci
+        rn = math.sqrt(float(rb @ rb))
+        rh = rb / rn
+        torque = torque + (3.0 * mu / rn**3) * cross(rh, inertia @ rh)
+    out = np.empty(7)
+    out[:4] = quat.derivative(x[:4], w)
+    out[4:] = inv_inertia @ (torque - cross(w, inertia @ w))
+    return out
+
+
+def _orbit_axes(r: Array, v: Array) -> Array:
+    x = r / np.linalg.norm(r)
+    z = cross(r, v)
+    z /= np.linalg.norm(z)
+    return np.stack((x, cross(z, x), z))
+
+
+def run_closed_loop(
+    config: ClosedLoopConfig,
+    controller: Any,
+    duration: float,
+    step: float,
+    *,
+    chunk: int = 4096,
+) -> ClosedLoopResult:
+    """Run ``controller`` in the loop for ``duration`` s with control step ``step`` (module doc)."""
+    import time as _time
+
+    wall0 = _time.perf_counter()
+    n = math.floor(duration / step + 1e-9)
+    body = RigidBody(np.asarray(config.inertia, dtype=float))
+    inertia = body.inertia
+    s_body = np.asarray(config.spin_axis_body, dtype=float)
+    env = EnvironmentModel(
+        EnvironmentConfig(
+            epoch=config.epoch,
+            elements=config.elements,
+            mu=config.mu,
+            field_model=config.field_model,
+            shadow="none",
+            atmosphere="none",
+        )
+    )
+    ss = np.random.SeedSequence(config.seed)
+    rng_h, rng_m, rng_g = (np.random.default_rng(s) for s in ss.spawn(3))
+    horizon = SpinnerHorizonSensor(
+        rng=rng_h,
+        rate_hz=1.0 / config.horizon_period,
+        noise_std=config.roll_noise,
+        bias=config.roll_bias,
+        spin_axis=s_body,
+    )
+    mag = Magnetometer(rng=rng_m, rate_hz=1.0 / step, noise_std=config.magnetometer_noise)
+    actuator = MagneticActuator(config.max_dipole, config.latency_steps)
+    fifo = command_queue(config.latency_steps)
+    roll_every = max(1, round(config.horizon_period / step))
+
+    r0, v0 = elements_to_state(config.elements, config.mu)
+    q0, w0 = spinner_initial_state(r0, v0, inertia, config.initial)
+    x = np.concatenate((q0, w0))
+    normal = cross(r0, v0)
+    normal /= np.linalg.norm(normal)
+
+    out_t = step * np.arange(n)
+    angle = np.empty(n)
+    spin = np.empty(n)
+    omega = np.empty((n, 3))
+    dip = np.empty((n, 3))
+    mode = np.full(n, -1, dtype=int)
+    roll_true = np.empty(n)
+    yaw_true = np.empty(n)
+    yaw_est = np.full(n, np.nan)
+    mu = config.mu
+    h = step / config.substeps
+    gg = config.gravity_gradient
+
+    inv_inertia = np.linalg.inv(inertia)
+
+    def deriv(xs: Array, m: Array, b_eci: Array, r_eci: Array) -> Array:
+        return plant_derivative(xs, m, b_eci, r_eci, inertia, inv_inertia, mu, gg)
+
+    samp = None
+    base = 0
+    for k in range(n):
+        if samp is None or k + 1 >= base + len(samp.t):
+            base = k
+            samp = env.sample(step * np.arange(k, min(n, k + chunk) + 1))
+        j = k - base
+        r, v, b_eci = samp.r[j], samp.v[j], samp.b_eci[j]
+        q, w = x[:4], x[4:]
+        c_bi = quat.dcm(q)
+        s_eci = c_bi @ s_body
+        axes = _orbit_axes(r, v)
+        s_orb = axes @ s_eci
+        angle[k] = math.atan2(math.hypot(s_orb[0], s_orb[1]), s_orb[2])
+        spin[k] = float(w @ s_body)
+        omega[k] = w
+        roll_true[k] = math.asin(-s_orb[0])
+        yaw_true[k] = math.asin(s_orb[1])
+
+        meas: dict[str, Any] = {
+            "b_body": mag.measure(q, b_eci),
+            "omega_body": w + config.gyro_noise * rng_g.standard_normal(3),
+            "roll": None,
+        }
+        if k % roll_every == 0:
+            rd = horizon.measure(q, r)
+            meas["roll"] = rd.roll if rd.valid else None
+        m_cmd = controller.step(float(out_t[k]), meas)
+        fifo.append(actuator.saturate(m_cmd))
+        m = fifo.popleft()
+        dip[k] = m
+        last = getattr(controller, "last", {})
+        mode[k] = last.get("mode", -1)
+        kf = getattr(controller, "kf", None)
+        if kf is not None:
+            yaw_est[k] = kf.yaw
+
+        # plant over [t_k, t_{k+1}): RK4 substeps, field and position linear in time
+        b1, r1 = samp.b_eci[j + 1], samp.r[j + 1]
+        for i in range(config.substeps):
+            a0 = i / config.substeps
+            am = (i + 0.5) / config.substeps
+            a1 = (i + 1) / config.substeps
+            be0, bem, be1 = (b_eci + a * (b1 - b_eci) for a in (a0, am, a1))
+            re0, rem, re1 = (r + a * (r1 - r) for a in (a0, am, a1))
+            k1 = deriv(x, m, be0, re0)
+            k2 = deriv(x + 0.5 * h * k1, m, bem, rem)
+            k3 = deriv(x + 0.5 * h * k2, m, bem, rem)
+            k4 = deriv(x + h * k3, m, be1, re1)
+            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            x[:4] /= np.linalg.norm(x[:4])
+
+    mag_m = np.linalg.norm(dip, axis=1)
+    return ClosedLoopResult(
+        t=out_t,
+        angle=angle,
+        spin_rate=spin,
+        omega=omega,
+        dipole=dip,
+        mode=mode,
+        roll_true=roll_true,
+        yaw_true=yaw_true,
+        yaw_estimate=yaw_est,
+        energy_sq=float(np.sum(mag_m**2) * step),
+        energy_abs=float(np.sum(mag_m) * step),
+        nominal_spin_rate=config.nominal_spin_rate,
+        wall_time=_time.perf_counter() - wall0,
+    )
+
+
+# --- draft scenario file ------------------------------------------------------------------------
+
+
+def load_config(path: str | Path) -> tuple[ClosedLoopConfig, dict[str, float]]:
+    """Read ``scenarios/spinner_magnetic_control.yaml`` (draft format, units in strings).
+
+    Returns the config and ``{"duration": s, "step": s}``.  A stop-gap until the scenario loader
+    grows the controller/sensor/actuator sections.
+    """
+    import yaml
+
+    from ..units import array_to_si, to_si
+
+    d = yaml.safe_load(Path(path).read_text())
+    o = d["orbit"]
+    orbit = {
+        "perigee_altitude": to_si(o["perigee_altitude"], "m"),
+        "apogee_altitude": to_si(o["apogee_altitude"], "m"),
+        "inclination": to_si(o["inclination"], "rad"),
+        "raan": to_si(o.get("raan", 0), "rad"),
+        "argument_of_perigee": to_si(o.get("argument_of_perigee", 0), "rad"),
+        "true_anomaly": to_si(o.get("true_anomaly", 0), "rad"),
+    }
+    el = orbit_elements(orbit)
+    sc = d["spacecraft"]
+    ini = sc["initial"]
+    nominal = to_si(sc["nominal_spin_rate"], "rad/s")
+    initial = {
+        "spin_rate": nominal * (1.0 + float(ini.get("spin_rate_error", 0.0))),
+        "tilt_from_orbit_normal": to_si(ini.get("tilt_from_orbit_normal", 0), "rad"),
+        "tilt_azimuth": to_si(ini.get("tilt_azimuth", 0), "rad"),
+        "cone_angle": to_si(ini.get("cone_angle", 0), "rad"),
+        "spin_phase": to_si(ini.get("spin_phase", 0), "rad"),
+    }
+    inertia = array_to_si(sc["inertia"], "kg*m**2", (3, 3))
+    act = d["actuator"]
+    sens = d["sensors"]
+    env = d.get("environment", {})
+    ctl_raw = d.get("controller", {})
+    ctl: dict[str, Any] = {}
+    units = {
+        "spin_time_constant": "s",
+        "pointing_horizon": "s",
+        "simple_time_constant": "s",
+        "nutation_time_constant": "s",
+        "roll_sigma": "rad",
+        "initial_sigma": "rad",
+        "initial_drift_sigma": "rad/s",
+        "q_angle": "rad**2/s",
+        "q_drift": "rad**2/s**3",
+    }
+    for key, value in ctl_raw.items():
+        if key == "reference_field":
+            continue
+        ctl[key] = to_si(value, units[key]) if key in units else value
+    cfg = ClosedLoopConfig(
+        epoch=str(d["epoch"]),
+        elements=el,
+        inertia=inertia,
+        initial=initial,
+        nominal_spin_rate=nominal,
+        max_dipole=to_si(act["max_dipole"], "A*m**2"),
+        latency_steps=int(act.get("latency_steps", 0)),
+        field_model=env.get("magnetic_field", "dipole"),
+        reference_field_model=str(ctl_raw.get("reference_field", env.get("magnetic_field", "dipole"))),
+        gravity_gradient=bool(env.get("gravity_gradient", True)),
+        horizon_period=to_si(sens["horizon"]["period"], "s"),
+        roll_noise=to_si(sens["horizon"]["noise"], "rad"),
+        roll_bias=to_si(sens["horizon"].get("bias", 0), "rad"),
+        magnetometer_noise=to_si(sens["magnetometer"]["noise"], "T"),
+        gyro_noise=to_si(sens["gyro"]["noise"], "rad/s"),
+        seed=int(d.get("seed", 0)),
+        substeps=max(1, round(to_si(d["step"], "s") / to_si(d.get("integration_step", d["step"]), "s"))),
+        controller=ctl,
+    )
+    return cfg, {"duration": to_si(d["duration"], "s"), "step": to_si(d["step"], "s")}
