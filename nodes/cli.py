@@ -22,8 +22,10 @@ NODE_MODULES = {
     "torque_residual_magnetic": "torque_residual_magnetic",
     "torque_eddy_current": "torque_eddy_current",
     "torque_gravity_gradient": "torque_gravity_gradient",
+    "torque_magnetic_actuator": "torque_magnetic_actuator",
+    "controller": "controller",
     **{f"sensor_{s}": f"sensor_{s}" for s in
-       ("magnetometer", "horizon", "spinner_horizon", "sun_sensor", "sun_mapper", "star_mapper")},
+       ("magnetometer", "horizon", "spinner_horizon", "sun_sensor", "sun_mapper", "star_mapper", "gyro")},
 }
 
 
@@ -36,6 +38,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, help="simulated seconds (overrides the scenario)")
     run.add_argument("--layout", choices=("single", "multi"), default="single",
                      help="single: all nodes in one process (default); multi: one process per node")
+    run.add_argument("--controller", choices=("kalman", "simple", "external"),
+                     help="override the scenario's controller; external: run without ours and wait for "
+                     "commands on /control/dipole (msgs_doc/topics/control_dipole.md)")
     run.add_argument("--no-bag", action="store_true", help="run without recording")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.add_argument("--domain-id", type=int, help="preferred ROS domain id (a free one is taken otherwise)")
@@ -80,6 +85,15 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.command == "run":
         scenario = _load(args.scenario, args.duration)
+        if args.controller:
+            if scenario.controller is None:
+                print(f"error: scenario {args.scenario}: --controller needs a controller section", file=sys.stderr)
+                return 2
+            raw_ctl = dict(scenario.raw["controller"], type=args.controller)
+            raw_plant = dict(scenario.raw.get("plant") or {})
+            if args.controller == "external":  # a person may start it by hand: wait longer for it
+                raw_plant.setdefault("input_timeout", "120 s")
+            scenario = scenario.with_overrides(controller=raw_ctl, plant=raw_plant)
         from .runner import run
 
         bag = None
@@ -87,9 +101,15 @@ def main(argv: list[str] | None = None) -> int:
             stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
             bag = args.bag or str(Path("runs") / f"{scenario.name}-{stamp}")
             Path(bag).parent.mkdir(parents=True, exist_ok=True)
+        if scenario.controller is not None and scenario.controller["type"] == "external":
+            print(
+                f"waiting up to {scenario.plant['input_timeout']:g} s per step for an external controller on "
+                "/control/dipole (ROS domain: see below; msgs_doc/topics/control_dipole.md)",
+                file=sys.stderr, flush=True,
+            )
         try:
             result = run(scenario, bag, layout=args.layout, progress=not args.no_progress, domain_id=args.domain_id)
-        except FileExistsError as exc:
+        except (FileExistsError, RuntimeError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         print(result.summary())

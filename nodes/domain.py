@@ -37,8 +37,7 @@ class DomainLease:
 def acquire(preferred: int | None = None) -> DomainLease:
     folder = Path(tempfile.gettempdir()) / "spacecraft_sim-domains"
     folder.mkdir(exist_ok=True)
-    candidates = [preferred] if preferred is not None else []
-    candidates += [d for d in range(FIRST, LAST + 1) if d != preferred]
+    candidates = [preferred] if preferred is not None else list(range(FIRST, LAST + 1))
     for d in candidates:
         fd = os.open(folder / f"{d}.lock", os.O_CREAT | os.O_RDWR, 0o644)
         try:
@@ -47,4 +46,6 @@ def acquire(preferred: int | None = None) -> DomainLease:
             os.close(fd)
             continue
         return DomainLease(d, fd)
+    if preferred is not None:
+        raise RuntimeError(f"ROS domain {preferred} is in use by another spacecraft_sim run; choose another --domain-id")
     raise RuntimeError(f"no free ROS domain id in {FIRST}-{LAST}: too many runs at once")

@@ -22,6 +22,7 @@ TORQUE_NODES = {
     "residual_magnetic": ("torque_residual_magnetic", "ResidualMagneticNode"),
     "eddy_current": ("torque_eddy_current", "EddyCurrentNode"),
     "gravity_gradient": ("torque_gravity_gradient", "GravityGradientNode"),
+    "magnetic_actuator": ("torque_magnetic_actuator", "MagneticActuatorNode"),
 }
 """Torque source -> (module, node class)."""
 
@@ -44,6 +45,7 @@ SENSOR_NODES = {
     "sun_sensor": "SunSensorNode",
     "sun_mapper": "SunMapperNode",
     "star_mapper": "StarMapperNode",
+    "gyro": "GyroNode",
 }
 """Sensor -> node class (module ``sensor_<name>``)."""
 
@@ -57,6 +59,8 @@ def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int]]:
     out = {t: (ty, end) for t, ty in topics.TYPES.items()}
     for source in scenario.torques:
         out[topics.torque(source)] = (topics.TORQUE_TYPE, end)
+    if scenario.controller is not None:
+        out[topics.DIPOLE_COMMAND] = (topics.DIPOLE_COMMAND_TYPE, end)
     for name, cfg in scenario.sensors.items():
         every = steps_between_samples(cfg["rate"], scenario.step)
         out[sensor_topic(name)] = (SENSOR_TYPES[name], (scenario.steps // every) * every * scenario.step_ns)
@@ -96,10 +100,16 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
     ]
     for source in scenario.torques:
         module, cls = TORQUE_NODES[source]
-        specs.append(NodeSpec(f"torque_{source}", module, cls, source_params(source, scenario)))
+        params = source_params(source, scenario)
+        if source == "magnetic_actuator":
+            params["step_ns"] = step_ns
+        specs.append(NodeSpec(f"torque_{source}", module, cls, params))
     for name in scenario.sensors:
         params = {"seed": scenario.seed, "step_ns": step_ns, **sensor_params(name, scenario)}
         specs.append(NodeSpec(f"sensor_{name}", f"sensor_{name}", SENSOR_NODES[name], params))
+    if scenario.controller is not None and scenario.controller["type"] != "external":
+        specs.append(NodeSpec("controller", "controller", "ControllerNode",
+                              {"scenario": scenario.path, "kind": scenario.controller["type"]}))
     recording = bag is not None and scenario.recorder["enabled"]
     specs.append(
         NodeSpec(
@@ -119,6 +129,9 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                 "min_clock_subscribers": 1 + int(recording),
                 "min_state_subscribers": len(scenario.torques) + len(scenario.sensors) + int(recording),
                 "wait_for_recorder": recording,
+                "command_lag_steps": (
+                    scenario.torques["magnetic_actuator"]["latency_steps"] if "magnetic_actuator" in scenario.torques else -1
+                ),
             },
         )
     )

@@ -41,6 +41,7 @@ DEFAULTS: dict[str, Any] = {
     "min_state_subscribers": 0,
     "wait_for_recorder": False,
     "environment_probe": topics.ORBIT,
+    "command_lag_steps": -1,  # >= 0: the magnetic actuator's commands are awaited with this lag
 }
 
 
@@ -81,6 +82,12 @@ class PlantNode(SimNode):
         if self.env_probe:
             self.create_subscription(Odometry, self.env_probe, self.on_env_probe, DATA_QOS)
 
+        self.command_lag = int(p("command_lag_steps"))
+        self.command_seen_ns = -1
+        if self.command_lag >= 0:
+            from geometry_msgs.msg import Vector3Stamped
+
+            self.create_subscription(Vector3Stamped, topics.DIPOLE_COMMAND, self.on_command_probe, DATA_QOS)
         self.k = 0
         self.t_ns = 0
         self.started = False
@@ -131,6 +138,13 @@ class PlantNode(SimNode):
                 f"no {self.env_probe} for t = {t:.3f} s within {self.input_timeout:g} s: "
                 "node 'environment' is silent (the torque nodes wait for it)"
             )
+        needed_cmd = self.t_ns - (1 + self.command_lag) * self.step_ns
+        if self.command_lag >= 0 and "magnetic_actuator" in silent and needed_cmd >= 0 and self.command_seen_ns < needed_cmd:
+            return (
+                f"no {topics.DIPOLE_COMMAND} stamped t = {needed_cmd * 1e-9:.3f} s within {self.input_timeout:g} s: "
+                "the controller is silent (node 'controller', or your external controller: see "
+                "msgs_doc/topics/control_dipole.md)"
+            )
         if silent:
             names = ", ".join(f"'torque_{s}' ({topics.torque(s)})" for s in silent)
             return f"no torque for t = {t:.3f} s within {self.input_timeout:g} s from node(s) {names}"
@@ -149,6 +163,9 @@ class PlantNode(SimNode):
     def on_progress(self, msg: Clock) -> None:
         self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
         self.try_advance()
+
+    def on_command_probe(self, msg: Any) -> None:
+        self.command_seen_ns = max(self.command_seen_ns, stamp_ns(msg.header.stamp))
 
     def on_env_probe(self, msg: Odometry) -> None:
         self.env_seen_ns = max(self.env_seen_ns, stamp_ns(msg.header.stamp))

@@ -117,6 +117,7 @@ def run(
         raise FileExistsError(f"bag folder {bag_s} exists already; choose another --bag")
     specs = graph(scenario, bag_s)
     lease = domain.acquire(domain_id)
+    print(f"spacecraft-sim: ROS domain {lease.domain_id}, localhost only", file=sys.stderr, flush=True)
     try:
         if layout not in ("single", "multi"):
             raise ValueError(f"layout must be single or multi, got {layout!r}")

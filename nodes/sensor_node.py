@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import MagneticField, PointCloud2, PointField
+from sensor_msgs.msg import Imu, MagneticField, PointCloud2, PointField
 
 from spacecraft_sim.sensors.registry import build_sensor
 
@@ -44,6 +44,7 @@ SENSOR_TYPES = {
     "sun_sensor": "geometry_msgs/msg/Vector3Stamped",
     "sun_mapper": "sensor_msgs/msg/PointCloud2",
     "star_mapper": "sensor_msgs/msg/PointCloud2",
+    "gyro": "sensor_msgs/msg/Imu",
 }
 
 
@@ -60,7 +61,7 @@ class SensorNode(SimNode):
         self.noise_std = float(params.get("noise_std", 0.0))
         self.topic = sensor_topic(self.sensor)
         self.pub = self.create_publisher(message_class(SENSOR_TYPES[self.sensor]), self.topic, DATA_QOS)
-        env_topics = tuple(dict.fromkeys(FIELD_TOPIC[f] for f in self.model.needs))
+        env_topics = tuple(dict.fromkeys(FIELD_TOPIC[f] for f in self.model.needs))  # may be empty
         self.inputs = StampedInputs((topics.STATE, *env_topics))
         self.create_subscription(Odometry, topics.STATE, lambda m: self.on_input(topics.STATE, m), DATA_QOS)
         for topic in env_topics:
@@ -90,6 +91,14 @@ class SensorNode(SimNode):
             msg.is_bigendian, msg.point_step, msg.is_dense = False, TRANSIT.size, True
             msg.row_step = TRANSIT.size * msg.width
             msg.data = b"".join(TRANSIT.pack(*row) for row in reading.transits)
+        elif self.sensor == "gyro":
+            msg = Imu()
+            msg.header.frame_id = "body"
+            msg.orientation_covariance[0] = -1.0  # no orientation (REP 145)
+            msg.linear_acceleration_covariance[0] = -1.0  # no acceleration
+            set_vec(msg.angular_velocity, reading.vector)
+            var = self.noise_std**2
+            msg.angular_velocity_covariance = [var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, var]
         elif self.sensor == "magnetometer":
             msg = MagneticField()
             msg.header.frame_id = "body"

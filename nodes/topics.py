@@ -9,6 +9,8 @@ SOLAR_PRESSURE = "/env/solar_pressure"
 AIR_VELOCITY = "/env/air_velocity"
 DYNAMIC_PRESSURE = "/env/dynamic_pressure"
 RECORDER_PROGRESS = "/recorder/progress"
+DIPOLE_COMMAND = "/control/dipole"
+DIPOLE_COMMAND_TYPE = "geometry_msgs/msg/Vector3Stamped"
 
 
 def torque(source: str) -> str:

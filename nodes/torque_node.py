@@ -69,12 +69,17 @@ class TorqueNode(SimNode):
     def on_input(self, topic: str, msg: Any) -> None:
         self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)
         for t_ns, msgs in self.inputs.complete():
-            state = msgs[topics.STATE]
-            q = quat_from_msg(state.pose.pose.orientation)
-            omega = vec(state.twist.twist.angular)
-            torque = self.model.torque(q, omega, environment_from_messages(msgs))
-            out = WrenchStamped()
-            set_stamp(out.header.stamp, t_ns)
-            out.header.frame_id = "body"
-            set_vec(out.wrench.torque, torque)
-            self.send(self.pub, out)
+            self.publish_torque(t_ns, msgs)
+
+    def publish_torque(self, t_ns: int, msgs: dict[str, Any], **extra: Any) -> None:
+        """Call the model on one stamp's inputs (``extra``: more environment fields) and publish."""
+        state = msgs[topics.STATE]
+        q = quat_from_msg(state.pose.pose.orientation)
+        omega = vec(state.twist.twist.angular)
+        env = environment_from_messages(msgs)
+        env.__dict__.update(extra)
+        out = WrenchStamped()
+        set_stamp(out.header.stamp, t_ns)
+        out.header.frame_id = "body"
+        set_vec(out.wrench.torque, self.model.torque(q, omega, env))
+        self.send(self.pub, out)

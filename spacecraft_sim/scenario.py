@@ -33,7 +33,9 @@ from .schema import (
 )
 
 ANGLE = dict(unit="rad", display="deg")
-TORQUE_SOURCES = ("residual_magnetic", "eddy_current", "gravity_gradient", "solar_pressure", "aerodynamic")
+TORQUE_SOURCES = (
+    "residual_magnetic", "eddy_current", "gravity_gradient", "solar_pressure", "aerodynamic", "magnetic_actuator",
+)
 
 
 def _check_orbit(path: str, o: dict[str, Any]) -> None:
@@ -151,6 +153,14 @@ TORQUES = Named(
             doc="sphere: K (w x B) x B (Eq. 2); three_coefficient: Eq. (4) with p1..p3.",
         ),
         "gravity_gradient": Section({}, doc="3 mu/R^3 r x (I r) (seed 000, Eq. 9), full inertia."),
+        "magnetic_actuator": Section(
+            {
+                "max_dipole": required(Q("A*m**2", lo=0.0, lo_open=True)),
+                "latency_steps": default(Int(lo=0, hi=1000), 0),
+            },
+            doc="commanded dipole (/control/dipole) -> m x B, saturated per axis; a command stamped "
+            "t_k acts over [t_{k+1+latency}, t_{k+2+latency})",
+        ),
     }
 )
 
@@ -194,6 +204,10 @@ SENSORS = Named(
             },
             doc="V-slit sun mapper of a spinner: transit times",
         ),
+        "gyro": Section(
+            {"rate": required(RATE), "noise_std": default(Q("rad/s", lo=0.0), 0.0)},
+            doc="rate gyro: the body angular rate + white noise",
+        ),
         "star_mapper": Section(
             {
                 "rate": required(RATE),
@@ -203,6 +217,26 @@ SENSORS = Named(
             doc="slit star mapper of a spinner: transit times, star ids and magnitudes",
         ),
     }
+)
+
+CONTROLLER = Section(
+    {
+        "type": required(Choice(("kalman", "simple", "external"))),
+        "nominal_spin_rate": required(Q("rad/s", lo=0.0, lo_open=True, display="rpm")),
+        "reference_field": default(Choice(("dipole", "centred_dipole", "igrf")), "dipole"),
+        "spin_time_constant": optional(Q("s", lo=0.0, lo_open=True)),
+        "pointing_horizon": optional(Q("s", lo=0.0, lo_open=True)),
+        "pointing_gain": optional(Q("", lo=0.0, lo_open=True)),
+        "simple_time_constant": optional(Q("s", lo=0.0, lo_open=True)),
+        "nutation_time_constant": optional(Q("s", lo=0.0, lo_open=True)),
+        "spin_error_high": optional(Q("", lo=0.0, lo_open=True)),
+        "spin_error_low": optional(Q("", lo=0.0, lo_open=True)),
+        "hysteresis": optional(Q("", lo=0.0)),
+        "q_angle": optional(Q("rad**2/s", lo=0.0)),
+        "q_drift": optional(Q("rad**2/s**3", lo=0.0)),
+    },
+    doc="the magnetic attitude controller of seed 002 (kalman), the filterless one (simple), or "
+    "none of ours (external: a user's node on /control/dipole)",
 )
 
 PLANT = Section(
@@ -248,6 +282,7 @@ TOP = Section(
         "spacecraft": required(SPACECRAFT),
         "torques": default(TORQUES, {}),
         "sensors": default(SENSORS, {}),
+        "controller": optional(CONTROLLER),
         "plant": default(PLANT, {}),
         "recorder": default(RECORDER, {}),
     },
@@ -271,6 +306,7 @@ class Scenario:
     spacecraft: dict[str, Any]
     torques: dict[str, dict[str, Any]]
     sensors: dict[str, dict[str, Any]]
+    controller: dict[str, Any] | None
     plant: dict[str, Any]
     recorder: dict[str, Any]
     source_text: str = ""
@@ -308,6 +344,19 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
                 f"sensors.{name}.rate",
                 f"{cfg['rate']:g} Hz must be the exchange rate {1 / step:g} Hz divided by a whole number",
             )
+    if d["controller"] is not None:
+        if "magnetic_actuator" not in d["torques"]:
+            raise ScenarioError("controller", "needs torques.magnetic_actuator (the coils it commands)")
+        if d["controller"]["type"] != "external":
+            for needed in ("magnetometer", "gyro"):
+                if needed not in d["sensors"]:
+                    raise ScenarioError(f"sensors.{needed}", f"missing (required by controller: {d['controller']['type']})")
+                if abs(d["sensors"][needed]["rate"] * step - 1.0) > 1e-9:
+                    raise ScenarioError(f"sensors.{needed}.rate", "must equal the exchange rate (the controller runs every step)")
+            if "spinner_horizon" not in d["sensors"]:
+                raise ScenarioError("sensors.spinner_horizon", f"missing (required by controller: {d['controller']['type']})")
+    elif "magnetic_actuator" in d["torques"]:
+        raise ScenarioError("torques.magnetic_actuator", "needs a controller section (type: external for a user's node)")
     integ = d["integration_step"] or step
     substeps = max(1, round(step / integ))
     return Scenario(
@@ -323,6 +372,7 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
         spacecraft=d["spacecraft"],
         torques=d["torques"],
         sensors=d["sensors"],
+        controller=d["controller"],
         plant=d["plant"],
         recorder=d["recorder"],
         source_text=source_text,

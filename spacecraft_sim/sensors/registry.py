@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..constants import AU
+from .gyro import Gyro
 from .horizon import HorizonSensor, SpinnerHorizonSensor
 from .magnetometer import Magnetometer
 from .star_mapper import StarMapper
@@ -113,6 +114,13 @@ def build_sensor(name: str, params: dict[str, Any], seed: int, step_s: float) ->
                                           for h in hits))
 
         return SensorSource(name, "transits", ("r", "sun_direction"), every, read)
+    if name == "gyro":
+        g = Gyro(rng=rng, rate_hz=rate, noise_std=p.get("noise_std", 0.0))
+
+        def read(t, q, omega, env, prev):  # type: ignore[no-untyped-def]
+            return Reading(vector=g.measure(omega))
+
+        return SensorSource(name, "vector", (), every, read)
     raise ValueError(f"unknown sensor {name!r}")
 
 

@@ -73,10 +73,24 @@ def _gravity_gradient(p: dict[str, Any]) -> TorqueSource:
     return TorqueSource("gravity_gradient", ("r",), torque)
 
 
+def _magnetic_actuator(p: dict[str, Any]) -> TorqueSource:
+    from .magnetic_actuator import MagneticActuator, magnetic_torque
+
+    actuator = MagneticActuator(max_dipole=float(p["max_dipole"]), latency_steps=int(p.get("latency_steps", 0)))
+
+    def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        # env.dipole: the command in effect at this step (body, A m^2), chosen by the caller
+        # by the latency rule of msgs_doc/topics/control_dipole.md.
+        return magnetic_torque(actuator.saturate(env.dipole), quat.rotate_inverse(q, env.b_eci))
+
+    return TorqueSource("magnetic_actuator", ("b_eci",), torque)
+
+
 BUILDERS: dict[str, Callable[[dict[str, Any]], TorqueSource]] = {
     "residual_magnetic": _residual_magnetic,
     "eddy_current": _eddy_current,
     "gravity_gradient": _gravity_gradient,
+    "magnetic_actuator": _magnetic_actuator,
 }
 
 

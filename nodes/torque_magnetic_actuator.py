@@ -1,0 +1,65 @@
+"""Magnetic actuator node: the commanded dipole becomes a torque m x B, saturated per axis.
+
+A torque source like the others (``/torque/magnetic_actuator``), with one more input: the command
+on ``/control/dipole``.  Latency rule (``msgs_doc/topics/control_dipole.md``): the torque
+published for ``t_k`` uses the command stamped ``t_{k-1-latency_steps}`` (zero before the first),
+and the node waits for that command -- so an external controller's delay in wall time never
+changes the recorded values.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import Vector3Stamped
+
+from . import topics
+from .common import DATA_QOS, stamp_ns, vec
+from .main import run_node
+from .torque_node import TorqueNode
+
+DEFAULTS: dict[str, Any] = {"max_dipole": 1.0, "latency_steps": 0}
+EXTRA = {"step_ns": 100_000_000}
+
+
+class MagneticActuatorNode(TorqueNode):
+    source = "magnetic_actuator"
+    defaults = DEFAULTS
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(**kwargs)
+        self.declare_parameter("step_ns", EXTRA["step_ns"])
+        self.step_ns = int(self.get_parameter("step_ns").value)
+        self.lag_ns = (1 + int(self.param("latency_steps"))) * self.step_ns
+        self.commands: dict[int, np.ndarray] = {}
+        self.held: list[tuple[int, dict[str, Any]]] = []
+        self.create_subscription(Vector3Stamped, topics.DIPOLE_COMMAND, self.on_command, DATA_QOS)
+
+    def on_command(self, msg: Vector3Stamped) -> None:
+        self.commands[stamp_ns(msg.header.stamp)] = vec(msg.vector)
+        self.release()
+
+    def on_input(self, topic: str, msg: Any) -> None:
+        self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)
+        self.held.extend(self.inputs.complete())
+        self.release()
+
+    def release(self) -> None:
+        while self.held:
+            t_ns, msgs = self.held[0]
+            t_cmd = t_ns - self.lag_ns
+            if t_cmd >= 0 and t_cmd not in self.commands:
+                return  # wait for the command in effect
+            self.held.pop(0)
+            dipole = self.commands.pop(t_cmd, np.zeros(3)) if t_cmd >= 0 else np.zeros(3)
+            self.publish_torque(t_ns, msgs, dipole=dipole)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(MagneticActuatorNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

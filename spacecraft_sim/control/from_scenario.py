@@ -1,0 +1,48 @@
+"""The controllers of a loaded scenario (the ROS controller node and any plain loop use this)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..initial import orbit_elements
+from .closed_loop import ClosedLoopConfig, make_controller
+
+PASS_THROUGH = (
+    "spin_time_constant", "pointing_horizon", "pointing_gain", "simple_time_constant", "nutation_time_constant",
+    "spin_error_high", "spin_error_low", "hysteresis", "q_angle", "q_drift",
+)
+"""Scenario ``controller`` keys handed to :class:`~spacecraft_sim.control.magnetic_controller.ControllerParams`."""
+
+
+def controller_config(scenario: Any) -> ClosedLoopConfig:
+    c = scenario.controller
+    act = scenario.torques["magnetic_actuator"]
+    sensors = scenario.sensors
+    horizon = sensors.get("spinner_horizon", {})
+    return ClosedLoopConfig(
+        epoch=scenario.epoch,
+        elements=orbit_elements(scenario.orbit),
+        inertia=scenario.spacecraft["inertia"],
+        initial=dict(scenario.spacecraft["initial"]),
+        nominal_spin_rate=c["nominal_spin_rate"],
+        max_dipole=act["max_dipole"],
+        mu=scenario.orbit["gravitational_parameter"],
+        latency_steps=act["latency_steps"],
+        field_model=scenario.environment["magnetic_field"],
+        reference_field_model=c["reference_field"],
+        horizon_period=1.0 / horizon["rate"] if horizon else 6.0,
+        roll_noise=horizon.get("noise_std", 0.0) if horizon else 0.0,
+        magnetometer_noise=sensors.get("magnetometer", {}).get("noise_std", 0.0),
+        gyro_noise=sensors.get("gyro", {}).get("noise_std", 0.0),
+        seed=scenario.seed,
+        substeps=scenario.integration_substeps,
+        controller={k: c[k] for k in PASS_THROUGH if c.get(k) is not None},
+    )
+
+
+def build_controller(scenario: Any, kind: str | None = None):  # type: ignore[no-untyped-def]
+    """The scenario's controller (``kind`` overrides ``controller.type``: kalman or simple)."""
+    kind = kind or scenario.controller["type"]
+    if kind not in ("kalman", "simple"):
+        raise ValueError(f"no built-in controller of type {kind!r} (kalman or simple)")
+    return make_controller(controller_config(scenario), kind, scenario.step)

@@ -1,0 +1,93 @@
+"""The closed loop in the graph: our controller, and a stranger's (examples/) started by hand."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from spacecraft_sim import quaternion as quat
+
+from .conftest import ROOT, cli, read_bag
+
+SPINNER = ROOT / "scenarios" / "spinner_magnetic_control.yaml"
+
+
+def _scenario(tmp_path: Path, duration: str, **changes) -> Path:
+    d = yaml.safe_load(SPINNER.read_text())
+    d["duration"] = duration
+    d.update(changes)
+    p = tmp_path / "spinner.yaml"
+    p.write_text(yaml.safe_dump(d))
+    return p
+
+
+def _spin_rates(bag):
+    return np.array([m.twist.twist.angular.y for _, m in read_bag(bag)["/plant/state"]])
+
+
+@pytest.mark.ros
+def test_our_controller_spins_the_craft_up_by_the_torque_available(tmp_path):
+    """SPIN mode (10 % low): the spin rate rises, at most by the dipole limit's torque |m||B|/I_a."""
+    path = _scenario(tmp_path, "1200 s")
+    bag = tmp_path / "bag"
+    res = cli("run", str(path), "--bag", str(bag), "--no-progress")
+    assert res.returncode == 0, res.stdout + res.stderr
+    data = read_bag(bag)
+    w = np.array([m.twist.twist.angular.y for _, m in data["/plant/state"]])
+    dipole = np.array([[m.vector.x, m.vector.y, m.vector.z] for _, m in data["/control/dipole"]])
+    field = np.array([[m.magnetic_field.x, m.magnetic_field.y, m.magnetic_field.z] for _, m in data["/env/magnetic_field"]])
+    assert len(dipole) == len(w) == 2401
+    assert np.all(np.abs(dipole) <= 10.0 + 1e-12)
+    gain = w[-1] - w[0]
+    bound = np.sum(np.sqrt(3) * 10.0 * np.linalg.norm(field, axis=1)) * 0.5 / 8.0  # int |m||B| dt / I_a
+    assert 0.05 * bound < gain <= bound
+
+
+@pytest.mark.ros
+def test_external_controller_closes_the_loop_and_repeats_exactly(tmp_path):
+    path = _scenario(tmp_path, "300 s")
+    results = []
+    for attempt in range(2):
+        bag = tmp_path / f"bag{attempt}"
+        domain = 160 + attempt
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        runner = subprocess.Popen(
+            [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--bag", str(bag), "--controller",
+             "external", "--domain-id", str(domain), "--no-progress"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+        )
+        external = subprocess.Popen([sys.executable, str(ROOT / "examples" / "external_controller.py")], env=env,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            out, err = runner.communicate(timeout=300)
+        finally:
+            external.terminate()
+            external.wait(timeout=30)
+            if runner.poll() is None:
+                runner.kill()
+        assert runner.returncode == 0, out + err
+        data = read_bag(bag)
+        assert "/control/dipole" in data and len(data["/control/dipole"]) == 601
+        results.append(data)
+    w0, w1 = (np.array([[m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z]
+                        for _, m in d["/plant/state"]]) for d in results)
+    assert np.array_equal(w0, w1)  # the same recorded result twice
+    assert w0[-1, 1] > w0[0, 1] + 1e-5  # the stranger's law spins the craft up toward 10 rpm
+    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                   m.pose.pose.orientation.z] for _, m in results[0]["/plant/state"]])
+    assert np.allclose(np.linalg.norm(q, axis=1), 1.0) and quat.rotate(q[-1], [0, 1, 0]) @ quat.rotate(q[0], [0, 1, 0]) > 0.9
+
+
+@pytest.mark.ros
+def test_missing_external_controller_is_named(tmp_path):
+    d = yaml.safe_load(SPINNER.read_text())
+    path = _scenario(tmp_path, "60 s", plant={"input_timeout": "3 s"})
+    res = cli("run", str(path), "--bag", str(tmp_path / "bag"), "--controller", "external", "--no-progress")
+    assert res.returncode == 1
+    assert "/control/dipole" in res.stdout and "controller" in res.stdout
