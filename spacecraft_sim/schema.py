@@ -151,7 +151,7 @@ class Section:
             elif default is REQUIRED:
                 raise ScenarioError(sub, "missing (required)")
             elif isinstance(kind, (Section, Named)):
-                out[key] = kind.parse(sub, default)
+                out[key] = None if default is None else kind.parse(sub, default)
             elif isinstance(kind, Arr) and default is not None:
                 out[key] = np.array(default, dtype=float)  # defaults are written in SI
             else:
