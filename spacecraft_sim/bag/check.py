@@ -9,310 +9,143 @@
 * :func:`read_messages` -- ``(topic, type_name, log_time_ns, cdr_bytes)`` in log-time order,
   streaming chunk by chunk (memory bounded by the chunks that overlap in time).
 
-The MCAP parsing is done here by hand over the record framing (opcode u8, length u64, body) so
-that truncated files are handled and zstd/lz4 chunks need no extra package beyond those rosbags
-uses (``backports.zstd``/``compression.zstd`` and ``lz4``).
+The MCAP itself is read with the ``mcap`` library: its record classes (through a
+:class:`mcap.stream_reader.StreamReader`) parse every record, :func:`mcap.stream_reader.breakup_chunk`
+decompresses and CRC-checks a chunk, :class:`mcap.reader.SeekingReader` reads the header, footer,
+summary, metadata indexes and the messages in log-time order. What stays here is this project's
+own: the rosbag2 checks and their wording, the recovery policy (where a torn file ends, which
+chunks to keep), and the two things the library does not do: the summary CRC (a ``zlib.crc32``)
+and walking a damaged data section by each record's own framing length (see :func:`_scan`).
 """
 
 from __future__ import annotations
 
-import heapq
+import io
 import os
 import struct
 import zlib
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any, BinaryIO, NamedTuple
 
 import yaml
+from mcap.exceptions import McapError
+from mcap.opcode import Opcode
+from mcap.reader import FOOTER_SIZE, SeekingReader
+from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import MAGIC_SIZE, CRCValidationError, StreamReader, breakup_chunk
+from mcap.summary import Summary
 
 from .qos import dump_yaml_cpp
-from .writer import (
-    INT64_MAX,
-    MAGIC,
-    OP_CHANNEL,
-    OP_CHUNK,
-    OP_CHUNK_INDEX,
-    OP_DATA_END,
-    OP_FOOTER,
-    OP_HEADER,
-    OP_MESSAGE,
-    OP_METADATA,
-    OP_METADATA_INDEX,
-    OP_SCHEMA,
-    OP_STATISTICS,
-    McapFileWriter,
-    bag_metadata,
-    write_metadata_yaml,
-)
+from .writer import INT64_MAX, McapFileWriter, bag_metadata, write_metadata_yaml
 
 __all__ = ["BagReport", "BagUnfinishedError", "TopicReport", "check_bag", "read_messages", "recover_bag"]
 
 UNFINISHED_SUFFIX = ".unfinished"
+
+#: what the mcap library raises on a damaged or torn file (CRCValidationError and
+#: UnicodeDecodeError are ValueErrors; a short read of a fixed-size field is a struct.error; a
+#: damaged length field inside a record can make it ask for an impossibly large read)
+_READ_ERRORS = (McapError, struct.error, ValueError, OSError, MemoryError, OverflowError)
+_REC_HEAD = struct.Struct("<BQ")  # opcode, length: the framing of every MCAP record
+#: the data-section records a scan needs
+_SCANNED = frozenset(
+    (Opcode.HEADER, Opcode.FOOTER, Opcode.SCHEMA, Opcode.CHANNEL, Opcode.MESSAGE, Opcode.CHUNK)
+    + (Opcode.METADATA, Opcode.DATA_END)
+)
 
 
 class BagUnfinishedError(RuntimeError):
     """The MCAP file has no summary/footer (writer killed); run :func:`recover_bag`."""
 
 
-class McapFormatError(ValueError):
-    """A record could not be parsed."""
+def _describe(exc: BaseException) -> str:
+    return str(exc) or type(exc).__name__
 
 
 # ------------------------------------------------------------------------------------------------
-# record parsing
+# reading the file with the mcap library
 
 
-@dataclass
-class _Schema:
-    id: int
-    name: str
-    encoding: str
-    data: bytes
+class _ChunkSpan(NamedTuple):
+    """Where a chunk is and what it spans (the tests cut and damage files with these)."""
 
-
-@dataclass
-class _Channel:
-    id: int
-    schema_id: int
-    topic: str
-    message_encoding: str
-    metadata: dict[str, str]
-
-
-@dataclass
-class _ChunkIndex:
-    start: int
-    end: int
-    offset: int
-    length: int
-    channels: tuple[int, ...]
-    compression: str
-    compressed_size: int
-    uncompressed_size: int
+    start: int  #: first log time
+    end: int  #: last log time
+    offset: int  #: of the Chunk record in the file
+    length: int  #: of the Chunk record
 
 
 @dataclass
 class _Summary:
-    schemas: dict[int, _Schema] = field(default_factory=dict)
-    channels: dict[int, _Channel] = field(default_factory=dict)
-    statistics: dict[str, Any] | None = None
-    chunks: list[_ChunkIndex] = field(default_factory=list)
-    metadata_offsets: list[tuple[int, int, str]] = field(default_factory=list)
-    crc_ok: bool | None = None
+    """The summary of a finished file (the library's), and its CRC check (not done by it)."""
+
+    reader: SeekingReader
+    summary: Summary  #: empty when the footer says there is no summary section
+    crc_ok: bool | None  #: None: the footer carries no summary CRC
+
+    @property
+    def chunks(self) -> list[_ChunkSpan]:
+        return [
+            _ChunkSpan(c.message_start_time, c.message_end_time, c.chunk_start_offset, c.chunk_length)
+            for c in self.summary.chunk_indexes
+        ]
 
 
-class _Buf:
-    """Cursor over a bytes-like object."""
-
-    __slots__ = ("b", "p")
-
-    def __init__(self, b: bytes | memoryview, p: int = 0) -> None:
-        self.b = b
-        self.p = p
-
-    def u8(self) -> int:
-        v = self.b[self.p]
-        self.p += 1
-        return v
-
-    def u16(self) -> int:
-        (v,) = struct.unpack_from("<H", self.b, self.p)
-        self.p += 2
-        return v
-
-    def u32(self) -> int:
-        (v,) = struct.unpack_from("<I", self.b, self.p)
-        self.p += 4
-        return v
-
-    def u64(self) -> int:
-        (v,) = struct.unpack_from("<Q", self.b, self.p)
-        self.p += 8
-        return v
-
-    def raw(self, n: int) -> bytes:
-        if self.p + n > len(self.b):
-            raise McapFormatError("field runs past the end of its record")
-        v = bytes(self.b[self.p : self.p + n])
-        self.p += n
-        return v
-
-    def str(self) -> str:
-        return self.raw(self.u32()).decode("utf-8")
-
-    def str_map(self) -> dict[str, str]:
-        end = self.u32() + self.p
-        out = {}
-        while self.p < end:
-            k = self.str()
-            out[k] = self.str()
-        return out
-
-
-def _parse_schema(body: bytes | memoryview) -> _Schema:
-    b = _Buf(body)
-    return _Schema(b.u16(), b.str(), b.str(), b.raw(b.u32()))
-
-
-def _parse_channel(body: bytes | memoryview) -> _Channel:
-    b = _Buf(body)
-    return _Channel(b.u16(), b.u16(), b.str(), b.str(), b.str_map())
-
-
-def _parse_metadata(body: bytes | memoryview) -> tuple[str, dict[str, str]]:
-    b = _Buf(body)
-    return b.str(), b.str_map()
-
-
-def _decompress(compression: str, data: bytes, size: int) -> bytes:
-    if compression == "":
-        out = data
-    elif compression == "zstd":
-        try:
-            from compression import zstd  # type: ignore[import-not-found]
-        except ImportError:
-            from backports import zstd  # type: ignore[import-not-found,no-redef]
-        out = zstd.decompress(data)
-    elif compression == "lz4":
-        import lz4.frame  # type: ignore[import-untyped]
-
-        out = lz4.frame.decompress(data)
-    else:
-        raise McapFormatError(f"unsupported chunk compression {compression!r}")
-    if len(out) != size:
-        raise McapFormatError(f"chunk decompressed to {len(out)} bytes, expected {size}")
-    return out
-
-
-def _parse_chunk(body: bytes | memoryview) -> tuple[int, int, bytes]:
-    """Chunk record body -> (start, end, uncompressed records). Checks size and CRC."""
-    b = _Buf(body)
-    start, end, size, crc = b.u64(), b.u64(), b.u64(), b.u32()
-    compression = b.str()
-    n = b.u64()
-    data = _decompress(compression, b.raw(n), size)
-    if crc and zlib.crc32(data) != crc:
-        raise McapFormatError("chunk CRC mismatch")
-    return start, end, data
-
-
-_MSG = struct.Struct("<HIQQ")
-
-
-def _chunk_records(data: bytes) -> Iterator[tuple[int, int, int]]:
-    """(opcode, body start, body end) of the records inside an uncompressed chunk."""
-    p, n = 0, len(data)
-    while p < n:
-        if p + 9 > n:
-            raise McapFormatError("record header runs past the end of the chunk")
-        op, length = struct.unpack_from("<BQ", data, p)
-        p += 9
-        if p + length > n:
-            raise McapFormatError("record runs past the end of the chunk")
-        yield op, p, p + length
-        p += length
-
-
-def _read_exact(f: BinaryIO, offset: int, n: int) -> bytes:
-    f.seek(offset)
-    data = f.read(n)
-    if len(data) != n:
-        raise McapFormatError(f"file ends inside a record at offset {offset}")
-    return data
-
-
-def _read_header(f: BinaryIO) -> tuple[str, str, int]:
-    """(profile, library, offset after header)."""
-    head = f.read(8)
-    if head != MAGIC:
-        raise McapFormatError("not an MCAP file (bad magic)")
-    op_len = f.read(9)
-    if len(op_len) != 9:
-        raise McapFormatError("file ends inside the header")
-    op, length = struct.unpack("<BQ", op_len)
-    if op != OP_HEADER:
-        raise McapFormatError("first record is not a Header")
-    b = _Buf(_read_exact(f, 17, length))
-    return b.str(), b.str(), 17 + length
+def _read_footer(f: BinaryIO) -> Footer | None:
+    """The Footer, or None if the file does not end with Footer + magic (its writer never closed it)."""
+    try:
+        f.seek(-(FOOTER_SIZE + MAGIC_SIZE), io.SEEK_END)
+        # draining the reader makes it check the closing magic after the Footer
+        recs = list(StreamReader(f, skip_magic=True, record_size_limit=FOOTER_SIZE).records)
+    except _READ_ERRORS:
+        return None
+    return recs[0] if len(recs) == 1 and isinstance(recs[0], Footer) else None
 
 
 def _read_summary(f: BinaryIO, size: int) -> _Summary | None:
-    """The summary section, or None if the file has no valid footer (unfinished)."""
-    if size < 8 + 9 + 29 + 8:
+    """The summary, or None if the file is unfinished (no valid footer). Raises if the footer is
+    there but the summary section it points to is damaged."""
+    footer = _read_footer(f)
+    if footer is None or not 0 <= footer.summary_start <= size - FOOTER_SIZE - MAGIC_SIZE:
         return None
-    tail = _read_exact(f, size - 37, 37)
-    if tail[-8:] != MAGIC or tail[0] != OP_FOOTER or struct.unpack_from("<Q", tail, 1)[0] != 20:
-        return None
-    summary_start, _summary_offset_start, summary_crc = struct.unpack_from("<QQI", tail, 9)
-    footer_pos = size - 37
-    s = _Summary()
-    if summary_start == 0:
-        return s
-    if not 0 < summary_start <= footer_pos:
-        return None
-    blob = _read_exact(f, summary_start, footer_pos - summary_start)
-    if summary_crc:
-        crc = zlib.crc32(tail[:25], zlib.crc32(blob))
-        s.crc_ok = crc == summary_crc
-    p = 0
-    while p < len(blob):
-        op, length = struct.unpack_from("<BQ", blob, p)
-        body = memoryview(blob)[p + 9 : p + 9 + length]
-        p += 9 + length
-        if op == OP_SCHEMA:
-            sc = _parse_schema(body)
-            s.schemas[sc.id] = sc
-        elif op == OP_CHANNEL:
-            ch = _parse_channel(body)
-            s.channels[ch.id] = ch
-        elif op == OP_STATISTICS:
-            b = _Buf(body)
-            st: dict[str, Any] = {
-                "message_count": b.u64(),
-                "schema_count": b.u16(),
-                "channel_count": b.u32(),
-                "attachment_count": b.u32(),
-                "metadata_count": b.u32(),
-                "chunk_count": b.u32(),
-                "message_start_time": b.u64(),
-                "message_end_time": b.u64(),
-            }
-            end = b.u32() + b.p
-            counts = {}
-            while b.p < end:
-                cid = b.u16()
-                counts[cid] = b.u64()
-            st["channel_message_counts"] = counts
-            s.statistics = st
-        elif op == OP_CHUNK_INDEX:
-            b = _Buf(body)
-            start, end_t, offset, length_ = b.u64(), b.u64(), b.u64(), b.u64()
-            mend = b.u32() + b.p
-            chans = []
-            while b.p < mend:
-                chans.append(b.u16())
-                b.u64()
-            b.u64()  # message_index_length
-            comp = b.str()
-            s.chunks.append(_ChunkIndex(start, end_t, offset, length_, tuple(chans), comp, b.u64(), b.u64()))
-        elif op == OP_METADATA_INDEX:
-            b = _Buf(body)
-            off, ln = b.u64(), b.u64()
-            s.metadata_offsets.append((off, ln, b.str()))
-    return s
+    f.seek(0)
+    reader = SeekingReader(f, validate_crcs=True, record_size_limit=size)
+    if footer.summary_start == 0:
+        return _Summary(reader, Summary(), None)
+    summary = reader.get_summary()
+    if summary is None:
+        raise McapError("footer points to no summary")
+    crc_ok = None
+    if footer.summary_crc:
+        # summary section + footer up to (not including) its summary_crc field
+        f.seek(footer.summary_start)
+        crc = zlib.crc32(f.read(size - MAGIC_SIZE - 4 - footer.summary_start))
+        crc_ok = crc == footer.summary_crc
+    return _Summary(reader, summary, crc_ok)
+
+
+def _read_header(f: BinaryIO) -> Header:
+    """The Header record; raises :class:`mcap.exceptions.McapError` if the file does not start with one."""
+    f.seek(0)
+    try:
+        return SeekingReader(f).get_header()
+    except McapError:
+        raise
+    except (*_READ_ERRORS, StopIteration) as exc:
+        raise McapError(f"MCAP header unreadable ({_describe(exc)})") from exc
 
 
 @dataclass
 class _ScanResult:
-    schemas: dict[int, _Schema] = field(default_factory=dict)
-    channels: dict[int, _Channel] = field(default_factory=dict)
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
     counts: dict[int, int] = field(default_factory=dict)
     start: int = INT64_MAX
     end: int = -1
     chunk_count: int = 0
-    metadata: list[tuple[str, dict[str, str]]] = field(default_factory=list)
+    metadata: list[Metadata] = field(default_factory=list)
     data_end: bool = False
     data_crc_ok: bool | None = None
     good_end: int = 0  # offset after the last complete, valid top-level record
@@ -323,119 +156,119 @@ class _ScanResult:
 
 def _scan(
     f: BinaryIO,
-    start: int,
     size: int,
     *,
-    on_schema=None,
-    on_channel=None,
-    on_message=None,
-    on_metadata=None,
-    check_data_crc: bool = False,
+    on_schema: Callable[[Schema], None] | None = None,
+    on_channel: Callable[[Channel], None] | None = None,
+    on_message: Callable[[Message], None] | None = None,
+    on_metadata: Callable[[Metadata], None] | None = None,
 ) -> _ScanResult:
-    """Walk the data section from ``start``, tolerating a truncated or torn tail.
+    """Walk the data section, tolerating a truncated or torn tail.
 
-    Stops at DataEnd, at the end of the file, or at the first record that is incomplete or
-    invalid (then ``error`` says why). Callbacks see records in file order; a chunk's messages
-    are delivered only after the whole chunk has been read and verified.
+    Stops at DataEnd, or at the first top-level record that is incomplete or invalid (then
+    ``error`` says why and ``good_end`` is where that record starts). A Chunk whose framing is
+    whole but whose content is bad (CRC, decompression, a damaged field) is skipped and noted in
+    ``bad_chunks``. Callbacks see records in file order; a chunk's records are delivered only
+    after the whole chunk has been read, decompressed and CRC-checked. Exceptions of the callbacks
+    propagate.
+
+    Only the framing (opcode u8, length u64) is read here: the library's StreamReader trusts the
+    length fields *inside* a record (a damaged one makes it read on into the following records),
+    so each record is cut out by its own length and handed to the library on its own.
     """
-    r = _ScanResult(good_end=start)
-    crc = zlib.crc32(_read_exact(f, 0, start)) if check_data_crc else 0
-    pos = start
-    f.seek(pos)
+    r = _ScanResult(good_end=MAGIC_SIZE)
+    f.seek(0)
+    crc = zlib.crc32(f.read(MAGIC_SIZE))  # the header was checked by _read_header
+    pos = MAGIC_SIZE
     while True:
         head = f.read(9)
-        if len(head) == 0:
-            r.error = "file ends without DataEnd record"
-            break
         if len(head) < 9:
-            r.error = f"file ends inside a record header at offset {pos}"
-            break
-        op, length = struct.unpack("<BQ", head)
-        if op == OP_DATA_END:
-            body = f.read(length)
-            if len(body) < length:
-                r.error = f"file ends inside DataEnd at offset {pos}"
-                break
-            r.data_end = True
-            (data_crc,) = struct.unpack_from("<I", body, 0) if length >= 4 else (0,)
-            if check_data_crc and data_crc:
-                r.data_crc_ok = data_crc == crc
-            r.good_end = pos + 9 + length
-            break
-        if op in (OP_FOOTER, OP_HEADER) or op == 0 or length > size - pos - 9:
             r.error = (
-                f"file ends inside record (opcode 0x{op:02x}, {length} bytes) at offset {pos}"
-                if length > size - pos - 9
-                else f"unexpected opcode 0x{op:02x} at offset {pos}"
+                "file ends without DataEnd record"
+                if not head
+                else f"file ends inside a record at offset {pos}"
             )
             break
+        op, length = _REC_HEAD.unpack(head)
+        if op == 0:  # reserved: never written, but what a zero-filled tail (power loss) reads as
+            r.error = f"invalid opcode 0x00 at offset {pos}"
+            break
+        if length > size - pos - 9:
+            r.error = f"file ends inside a record (opcode 0x{op:02x}, {length} bytes) at offset {pos}"
+            break
         body = f.read(length)
-        if len(body) < length:
-            r.error = f"file ends inside record at offset {pos}"
-            break
         try:
-            if op == OP_SCHEMA:
-                sc = _parse_schema(body)
-                r.schemas[sc.id] = sc
-                if on_schema:
-                    on_schema(sc)
-            elif op == OP_CHANNEL:
-                ch = _parse_channel(body)
-                r.channels[ch.id] = ch
-                if on_channel:
-                    on_channel(ch)
-            elif op == OP_MESSAGE:
-                cid, seq, lt, pt = _MSG.unpack_from(body, 0)
-                _count(r, cid, lt)
-                if on_message:
-                    on_message(cid, seq, lt, pt, body[22:])
-            elif op == OP_CHUNK:
-                bad = False
-                try:
-                    _, _, data = _parse_chunk(body)
-                except (McapFormatError, struct.error, ValueError, OSError) as exc:
-                    # the framing is intact (the whole record is there): skip this chunk only
-                    r.bad_chunks.append(f"chunk at offset {pos} skipped: {exc}")
-                    data, bad = b"", True
-                msgs = []
-                for cop, b0, b1 in _chunk_records(data):
-                    if cop == OP_MESSAGE:
-                        if b1 - b0 < 22:
-                            raise McapFormatError("message record too short")
-                        msgs.append((*_MSG.unpack_from(data, b0), b0 + 22, b1))
-                    elif cop == OP_SCHEMA:
-                        sc = _parse_schema(memoryview(data)[b0:b1])
-                        r.schemas[sc.id] = sc
-                        if on_schema:
-                            on_schema(sc)
-                    elif cop == OP_CHANNEL:
-                        ch = _parse_channel(memoryview(data)[b0:b1])
-                        r.channels[ch.id] = ch
-                        if on_channel:
-                            on_channel(ch)
-                if not bad:
-                    r.chunk_count += 1
-                for cid, seq, lt, pt, b0, b1 in msgs:
-                    _count(r, cid, lt)
-                    if on_message:
-                        on_message(cid, seq, lt, pt, data[b0:b1])
-            elif op == OP_METADATA:
-                name, meta = _parse_metadata(body)
-                r.metadata.append((name, meta))
-                if on_metadata:
-                    on_metadata(name, meta)
-            # MessageIndex, Attachment, unknown opcodes: skipped
-        except (McapFormatError, struct.error, UnicodeDecodeError, ValueError, OSError) as exc:
-            r.error = f"invalid record (opcode 0x{op:02x}) at offset {pos}: {exc}"
+            rec = (
+                next(StreamReader(io.BytesIO(head + body), skip_magic=True, emit_chunks=True).records)
+                if op in _SCANNED
+                else None  # MessageIndex, Attachment, unknown opcodes: not needed, not parsed
+            )
+        except _READ_ERRORS as exc:
+            if op != Opcode.CHUNK:
+                r.error = f"invalid record (opcode 0x{op:02x}) at offset {pos}: {_describe(exc)}"
+                break
+            r.bad_chunks.append(f"chunk at offset {pos} skipped: {_describe(exc)}")
+            rec = None
+        if isinstance(rec, DataEnd):
+            r.data_end, r.good_end = True, pos + 9 + length
+            if rec.data_section_crc:
+                r.data_crc_ok = rec.data_section_crc == crc
             break
-        if check_data_crc:
-            crc = zlib.crc32(body, zlib.crc32(head, crc))
+        if isinstance(rec, (Header, Footer)) and not (pos == MAGIC_SIZE and isinstance(rec, Header)):
+            r.error = f"unexpected {type(rec).__name__} record at offset {pos}"
+            break
+        if isinstance(rec, Chunk):
+            _scan_chunk(r, rec, pos, on_schema, on_channel, on_message)
+        elif isinstance(rec, Schema):
+            r.schemas[rec.id] = rec
+            if on_schema:
+                on_schema(rec)
+        elif isinstance(rec, Channel):
+            r.channels[rec.id] = rec
+            if on_channel:
+                on_channel(rec)
+        elif isinstance(rec, Message):
+            _count(r, rec)
+            if on_message:
+                on_message(rec)
+        elif isinstance(rec, Metadata):
+            r.metadata.append(rec)
+            if on_metadata:
+                on_metadata(rec)
+        crc = zlib.crc32(body, zlib.crc32(head, crc))
         pos += 9 + length
         r.good_end = pos
     return r
 
 
-def _count(r: _ScanResult, cid: int, lt: int) -> None:
+def _scan_chunk(r: _ScanResult, chunk: Chunk, offset: int, on_schema, on_channel, on_message) -> None:
+    try:
+        inner = breakup_chunk(chunk, validate_crc=True)
+    except CRCValidationError:
+        r.bad_chunks.append(f"chunk at offset {offset} skipped: CRC mismatch")
+        return
+    except Exception as exc:  # noqa: BLE001 -- zstd/lz4 errors, torn records inside the chunk
+        # the chunk record itself is whole: skip its content only
+        r.bad_chunks.append(f"chunk at offset {offset} skipped: {type(exc).__name__}: {_describe(exc)}")
+        return
+    r.chunk_count += 1
+    for rec in inner:
+        if isinstance(rec, Message):
+            _count(r, rec)
+            if on_message:
+                on_message(rec)
+        elif isinstance(rec, Schema):
+            r.schemas[rec.id] = rec
+            if on_schema:
+                on_schema(rec)
+        elif isinstance(rec, Channel):
+            r.channels[rec.id] = rec
+            if on_channel:
+                on_channel(rec)
+
+
+def _count(r: _ScanResult, m: Message) -> None:
+    cid, lt = m.channel_id, m.log_time
     if cid not in r.channels:
         r.unknown_channel_messages += 1
     r.counts[cid] = r.counts.get(cid, 0) + 1
@@ -544,7 +377,7 @@ def _load_metadata_yaml(bag_dir: Path) -> tuple[dict[str, Any] | None, str | Non
         return None, f"metadata.yaml unreadable: {exc}"
 
 
-def _qos_list(ch: _Channel) -> list[dict[str, Any]]:
+def _qos_list(ch: Channel) -> list[dict[str, Any]]:
     s = ch.metadata.get("offered_qos_profiles", "")
     try:
         v = yaml.safe_load(s) if s else []
@@ -553,17 +386,22 @@ def _qos_list(ch: _Channel) -> list[dict[str, Any]]:
     return v if isinstance(v, list) else []
 
 
-def _rosbag2_info(metadata: Iterable[tuple[str, dict[str, str]]]) -> list[dict[str, Any]]:
+def _rosbag2_info(metadata: Iterable[Metadata]) -> list[dict[str, Any]]:
     out = []
-    for name, meta in metadata:
-        if name == "rosbag2" and meta.get("serialized_metadata"):
+    for rec in metadata:
+        if rec.name == "rosbag2" and rec.metadata.get("serialized_metadata"):
             try:
-                d = yaml.safe_load(meta["serialized_metadata"])
+                d = yaml.safe_load(rec.metadata["serialized_metadata"])
             except yaml.YAMLError:
                 continue
             if isinstance(d, dict):
                 out.append(d)
     return out
+
+
+def _indexed_metadata(s: _Summary) -> list[Metadata]:
+    """The Metadata records the summary's metadata indexes point to (raises if one is bad)."""
+    return list(s.reader.iter_metadata()) if s.summary.metadata_indexes else []
 
 
 def check_bag(path: str | os.PathLike[str]) -> BagReport:
@@ -573,28 +411,28 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
     size = mcap_path.stat().st_size
     with open(mcap_path, "rb") as f:
         try:
-            profile, library, start = _read_header(f)
-        except (McapFormatError, struct.error) as exc:
+            header = _read_header(f)
+        except McapError as exc:
             return BagReport(
-                bag_dir, mcap_path, False, 0, {}, None, None, 0, "", "", False, {}, None, [str(exc)]
+                bag_dir, mcap_path, False, 0, {}, None, None, 0, "", "", False, {}, None, [_describe(exc)]
             )
+        profile, library = header.profile, header.library
         if profile != "ros2":
             problems.append(f"MCAP profile is {profile!r}, not 'ros2'")
         try:
-            summary = _read_summary(f, size)
-        except (McapFormatError, struct.error, UnicodeDecodeError, ValueError) as exc:
-            problems.append(f"summary section unreadable: {exc}")
-            summary = None
-        scan = _scan(f, start, size, check_data_crc=True)
+            s = _read_summary(f, size)
+        except _READ_ERRORS as exc:
+            problems.append(f"summary section unreadable: {_describe(exc)}")
+            s = None
+        scan = _scan(f, size)
         metadata_records = scan.metadata
-        if summary is not None and summary.metadata_offsets:
-            metadata_records = []
-            for off, ln, name in summary.metadata_offsets:
-                try:
-                    rec = _read_exact(f, off, ln)
-                    metadata_records.append(_parse_metadata(memoryview(rec)[9:]))
-                except (McapFormatError, struct.error) as exc:
-                    problems.append(f"metadata index points to an unreadable record: {exc}")
+        if s is not None and s.summary.metadata_indexes:
+            try:
+                metadata_records = _indexed_metadata(s)
+            except _READ_ERRORS as exc:
+                problems.append(f"metadata index points to an unreadable record: {_describe(exc)}")
+                metadata_records = []
+    summary = None if s is None else s.summary
     finished = summary is not None and scan.data_end
     if summary is None:
         problems.append("MCAP is unfinished: no footer/summary (writer did not close it)")
@@ -608,8 +446,8 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
 
     schemas = dict(scan.schemas)
     channels = dict(scan.channels)
-    if summary is not None:
-        if summary.crc_ok is False:
+    if s is not None and summary is not None:
+        if s.crc_ok is False:
             problems.append("summary CRC mismatch")
         for sid, sc in summary.schemas.items():
             if sid in schemas and schemas[sid] != sc:
@@ -627,23 +465,21 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
         if st is None:
             problems.append("summary has no Statistics record")
         else:
-            if st["message_count"] != total:
+            if st.message_count != total:
                 problems.append(
-                    f"statistics message_count {st['message_count']} != {total} messages in the file"
+                    f"statistics message_count {st.message_count} != {total} messages in the file"
                 )
             nonzero = {k: v for k, v in scan.counts.items() if v}
-            if {k: v for k, v in st["channel_message_counts"].items() if v} != nonzero:
-                problems.append(
-                    f"statistics channel counts {st['channel_message_counts']} != counted {nonzero}"
-                )
-            if st["chunk_count"] != scan.chunk_count:
-                problems.append(f"statistics chunk_count {st['chunk_count']} != {scan.chunk_count} chunks")
-            if total and (st["message_start_time"], st["message_end_time"]) != (scan.start, scan.end):
+            if {k: v for k, v in st.channel_message_counts.items() if v} != nonzero:
+                problems.append(f"statistics channel counts {st.channel_message_counts} != counted {nonzero}")
+            if st.chunk_count != scan.chunk_count:
+                problems.append(f"statistics chunk_count {st.chunk_count} != {scan.chunk_count} chunks")
+            if total and (st.message_start_time, st.message_end_time) != (scan.start, scan.end):
                 problems.append("statistics time range differs from the messages")
-            if st["schema_count"] != len(schemas) or st["channel_count"] != len(channels):
+            if st.schema_count != len(schemas) or st.channel_count != len(channels):
                 problems.append("statistics schema/channel counts differ from the records")
-        if len(summary.chunks) != scan.chunk_count:
-            problems.append(f"{len(summary.chunks)} chunk indexes for {scan.chunk_count} chunks")
+        if len(summary.chunk_indexes) != scan.chunk_count:
+            problems.append(f"{len(summary.chunk_indexes)} chunk indexes for {scan.chunk_count} chunks")
 
     topics: dict[str, TopicReport] = {}
     for cid, ch in sorted(channels.items()):
@@ -781,7 +617,7 @@ def _is_finished(mcap_path: Path) -> bool:
         try:
             _read_header(f)
             return _read_summary(f, mcap_path.stat().st_size) is not None
-        except (McapFormatError, struct.error, UnicodeDecodeError, ValueError):
+        except _READ_ERRORS:
             return False
 
 
@@ -807,28 +643,26 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
         tmp.unlink()
     size = mcap_path.stat().st_size
     with open(mcap_path, "rb") as f:
-        _, _, start = _read_header(f)
-        # first pass over the framing only to learn the chunk compression and the metadata
-        compression = _first_chunk_compression(f, start, size)
+        _read_header(f)  # not an MCAP at all: raise
         w = McapFileWriter(
             tmp,
-            compression=compression or None,
+            compression=_first_chunk_compression(f, size) or None,
             **({"chunk_size": chunk_size} if chunk_size else {}),
             chunk_interval_s=None,
         )
         schema_map: dict[int, int] = {}
         channel_map: dict[int, int] = {}
-        schemas: dict[int, _Schema] = {}
+        schemas: dict[int, Schema] = {}
         topics: dict[int, dict[str, Any]] = {}
-        rosbag2_records: list[dict[str, str]] = []
+        rosbag2_records: list[Metadata] = []
         dropped = [0]
 
-        def on_schema(sc: _Schema) -> None:
+        def on_schema(sc: Schema) -> None:
             if sc.id not in schema_map:
                 schema_map[sc.id] = w.add_schema(sc.name, sc.encoding, sc.data)
                 schemas[sc.id] = sc
 
-        def on_channel(ch: _Channel) -> None:
+        def on_channel(ch: Channel) -> None:
             if ch.id in channel_map:
                 return
             if ch.schema_id not in schema_map:
@@ -844,23 +678,22 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
                 "type_description_hash": ch.metadata.get("topic_type_hash", ""),
             }
 
-        def on_message(cid: int, seq: int, lt: int, pt: int, data: bytes) -> None:
-            new = channel_map.get(cid)
+        def on_message(m: Message) -> None:
+            new = channel_map.get(m.channel_id)
             if new is None:
                 dropped[0] += 1
                 return
-            w.write(new, data, lt, pt, seq)
+            w.write(new, m.data, m.log_time, m.publish_time, m.sequence)
 
-        def on_metadata(name: str, meta: dict[str, str]) -> None:
-            if name == "rosbag2":
-                rosbag2_records.append(meta)
+        def on_metadata(rec: Metadata) -> None:
+            if rec.name == "rosbag2":
+                rosbag2_records.append(rec)
                 if len(rosbag2_records) == 1:
-                    w.add_metadata(name, meta)  # the initial record, as written at open
+                    w.add_metadata(rec.name, rec.metadata)  # the initial record, as written at open
 
         try:
             scan = _scan(
                 f,
-                start,
                 size,
                 on_schema=on_schema,
                 on_channel=on_channel,
@@ -871,7 +704,7 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
             w.abort()
             tmp.unlink(missing_ok=True)
             raise
-    infos = _rosbag2_info(("rosbag2", m) for m in rosbag2_records)
+    infos = _rosbag2_info(rosbag2_records)
     custom = dict((infos[-1].get("custom_data") or {}) if infos else {})
     distro = str(infos[-1].get("ros_distro") or "") if infos else (os.environ.get("ROS_DISTRO") or "jazzy")
     counts = w.channel_counts()
@@ -908,31 +741,25 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
     return rep
 
 
-def _first_chunk_compression(f: BinaryIO, start: int, size: int) -> str:
-    pos = start
-    while pos + 9 <= size:
-        f.seek(pos)
-        op, length = struct.unpack("<BQ", f.read(9))
-        if op == OP_CHUNK and pos + 9 + 32 <= size:
-            f.seek(pos + 9 + 28)
-            n = struct.unpack("<I", f.read(4))[0]
-            return f.read(n).decode("utf-8", "replace")
-        if op in (OP_DATA_END, OP_FOOTER) or op == 0:
-            break
-        pos += 9 + length
+def _first_chunk_compression(f: BinaryIO, size: int) -> str:
+    """The compression of the first whole chunk ("" if there is none): the recovered file keeps it."""
+    f.seek(0)
+    try:
+        for rec in StreamReader(f, emit_chunks=True, record_size_limit=size).records:
+            if isinstance(rec, Chunk):
+                return rec.compression
+            if isinstance(rec, DataEnd):
+                break
+    except _READ_ERRORS:
+        pass
     return ""
 
 
 def _rewrite_metadata_yaml(rep: BagReport) -> None:
     """metadata.yaml from a finished MCAP (its channels, counts and last rosbag2 record)."""
     with open(rep.mcap_path, "rb") as f:
-        _read_header(f)
-        summary = _read_summary(f, rep.mcap_path.stat().st_size)
-        recs = []
-        if summary is not None:
-            for off, ln, _name in summary.metadata_offsets:
-                recs.append(_parse_metadata(memoryview(_read_exact(f, off, ln))[9:]))
-    infos = _rosbag2_info(recs)
+        s = _read_summary(f, rep.mcap_path.stat().st_size)
+        infos = _rosbag2_info(_indexed_metadata(s) if s is not None else [])
     meta = bag_metadata(
         file_name=rep.mcap_path.name,
         topics=[
@@ -962,66 +789,20 @@ def read_messages(
 ) -> Iterator[tuple[str, str, int, bytes]]:
     """Yield ``(topic, type_name, log_time_ns, cdr_bytes)`` in log-time order.
 
-    Equal log times keep chunk order, then record order within the chunk.
+    Equal log times keep file order (chunk order, then record order within the chunk).
 
     Needs a finished file (raises :class:`BagUnfinishedError` otherwise; see :func:`recover_bag`).
-    Chunks are read lazily: a chunk is decompressed only when its first message is due.
+    Chunks are read lazily (:meth:`mcap.reader.SeekingReader.iter_messages`): a chunk is
+    decompressed and CRC-checked only when its first message is due.
     """
     _, mcap_path = _resolve(path)
     wanted = None if topics is None else set(topics)
     with open(mcap_path, "rb") as f:
-        _, _, start = _read_header(f)
-        summary = _read_summary(f, mcap_path.stat().st_size)
-        if summary is None:
+        s = _read_summary(f, mcap_path.stat().st_size)
+        if s is None:
             raise BagUnfinishedError(f"{mcap_path} is unfinished (no footer); run recover_bag() first")
-        chans = {
-            cid: (ch.topic, summary.schemas[ch.schema_id].name if ch.schema_id in summary.schemas else "")
-            for cid, ch in summary.channels.items()
-            if wanted is None or ch.topic in wanted
-        }
-        if not chans:
-            return
-        if not summary.chunks:
-            yield from _read_unchunked(f, start, mcap_path.stat().st_size, chans)
-            return
-        sources = [
-            _chunk_source(f, k, ci, chans)
-            for k, ci in enumerate(sorted(summary.chunks, key=lambda c: (c.start, c.offset)))
-            if any(c in chans for c in ci.channels) or not ci.channels
-        ]
-        for lt, _k, i, item in heapq.merge(*sources):
-            if i >= 0:
-                yield item[0], item[1], lt, item[2]
-
-
-def _chunk_source(f: BinaryIO, k: int, ci: _ChunkIndex, chans: dict[int, tuple[str, str]]):
-    yield ci.start, k, -1, None  # sentinel: the chunk is only read when this is due
-    rec = _read_exact(f, ci.offset, ci.length)
-    if rec[0] != OP_CHUNK:
-        raise McapFormatError(f"chunk index points to opcode 0x{rec[0]:02x} at {ci.offset}")
-    _, _, data = _parse_chunk(memoryview(rec)[9:])
-    out = []
-    i = 0
-    for op, b0, b1 in _chunk_records(data):
-        if op == OP_MESSAGE:
-            cid, _seq, lt, _pt = _MSG.unpack_from(data, b0)
-            ch = chans.get(cid)
-            if ch is not None:
-                out.append((lt, k, i, (ch[0], ch[1], data[b0 + 22 : b1])))
-                i += 1
-    out.sort(key=lambda x: (x[0], x[2]))
-    yield from out
-
-
-def _read_unchunked(f: BinaryIO, start: int, size: int, chans: dict[int, tuple[str, str]]):
-    msgs: list[tuple[int, int, str, str, bytes]] = []
-
-    def on_message(cid: int, seq: int, lt: int, pt: int, data: bytes) -> None:
-        ch = chans.get(cid)
-        if ch is not None:
-            msgs.append((lt, len(msgs), ch[0], ch[1], bytes(data)))
-
-    _scan(f, start, size, on_message=on_message)
-    msgs.sort(key=lambda x: (x[0], x[1]))
-    for lt, _, topic, typ, data in msgs:
-        yield topic, typ, lt, data
+        try:
+            for schema, channel, m in s.reader.iter_messages(topics=wanted, log_time_order=True):
+                yield channel.topic, schema.name if schema is not None else "", m.log_time, m.data
+        except (MemoryError, OverflowError) as exc:  # the library trusts a damaged length field
+            raise McapError(f"{mcap_path}: a record asks for an impossible read ({exc!r})") from exc
