@@ -128,3 +128,26 @@ def test_a_run_after_a_crashed_run_works(tmp_path):
     )
     assert res.returncode == 0, res.stdout + res.stderr
     assert len(read_bag(tmp_path / "again")["/plant/state"]) == 101
+
+
+@pytest.mark.ros
+def test_bag_check_recovers_a_killed_runs_bag(tmp_path):
+    """SIGKILL (no clean-up) in the one-process layout: the bag is unfinished; bag check says so,
+    --recover finishes it with every flushed chunk, and rosbags opens it."""
+    path = short_scenario(tmp_path, "45 min")
+    bag = tmp_path / "bag"
+    proc = _start(["run", str(path), "--bag", str(bag), "--no-progress"], tmp_path)
+    _wait_for_steps(bag, 600_000)
+    proc.kill()
+    proc.wait(timeout=30)
+    assert not (bag / "metadata.yaml").exists()
+    check = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "bag", "check", str(bag)],
+                           capture_output=True, text=True, timeout=120)
+    assert check.returncode == 1 and "unfinished" in (check.stdout + check.stderr).lower()
+    fix = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "bag", "check", str(bag), "--recover"],
+                         capture_output=True, text=True, timeout=120)
+    assert fix.returncode == 0, fix.stdout + fix.stderr
+    data = read_bag(bag)
+    n = len(data["/plant/state"])
+    assert n > 100
+    assert sorted(ts for ts, _ in data["/plant/state"]) == [k * 100_000_000 for k in range(n)]
