@@ -60,6 +60,8 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--reference", help="with --from-bags: the untorqued bag (default: the one named untorqued)")
     d.add_argument("--tolerance", type=float, default=14.0, help="prediction-time tolerance, arcsec (default 14)")
     d.add_argument("--no-progress", action="store_true")
+    cr = sub.add_parser("control-report", help="settling time and dipole energy of closed-loop bags")
+    cr.add_argument("bags", nargs="+")
     b = sub.add_parser("bag", help="bag tools")
     bsub = b.add_subparsers(dest="bag_command", required=True)
     c = bsub.add_parser("check", help="verify a bag; --recover finishes an unfinished file")
@@ -129,6 +131,8 @@ def main(argv: list[str] | None = None) -> int:
 
         module = importlib.import_module(f"spacecraft_sim_nodes.{NODE_MODULES[args.name]}")
         return int(module.main([sys.argv[0], *args.ros_args]))
+    if args.command == "control-report":
+        return _control_report(args.bags)
     if args.command == "deviations":
         return _deviations(args)
     if args.command == "bag":
@@ -138,6 +142,29 @@ def main(argv: list[str] | None = None) -> int:
         print(report)
         return 0 if report.ok else 1
     return 2
+
+
+def _control_report(bags: list[str]) -> int:
+    import math
+
+    from spacecraft_sim.analysis.bags import load_run
+    from spacecraft_sim.analysis.control import summarize
+    from spacecraft_sim.scenario import loads
+
+    print("| bag | controller | settling time (1 deg, 1 %) | int |m|^2 dt, A^2 m^4 s | int |m| dt, A m^2 s "
+          "| final angle, deg | final spin error |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    for path in bags:
+        run = load_run(path)
+        s = loads(run.scenario_text)
+        if s.controller is None:
+            print(f"error: {path}: the bag's scenario has no controller", file=sys.stderr)
+            return 2
+        r = summarize(run, s.controller["nominal_spin_rate"])
+        settle = "not settled" if math.isinf(r.settling_time) else f"{r.settling_time:.0f} s"
+        print(f"| {path} | {s.controller['type']} | {settle} | {r.energy_sq:.3e} | {r.energy_abs:.3e} "
+              f"| {r.final_angle_deg:.3f} | {r.final_spin_error:+.4f} |")
+    return 0
 
 
 def _deviations(args: argparse.Namespace) -> int:

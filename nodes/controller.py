@@ -7,8 +7,9 @@ publishes ``/control/dipole`` (``geometry_msgs/Vector3Stamped``, frame ``body``,
 ``t_k``.  A user's controller replaces this node by publishing the same topic by the same rule
 (``msgs_doc/topics/control_dipole.md``).
 
-Parameters: ``scenario`` (path of the scenario file: the on-board models -- orbit, inertia,
-reference field, limits -- come from it), ``kind`` (default: the scenario's ``controller.type``).
+Parameters: ``scenario`` (path of the scenario file) or ``scenario_text`` (its text; the runner
+passes this): the on-board models -- orbit, inertia, reference field, limits -- come from it;
+``kind`` (default: the scenario's ``controller.type``).
 """
 
 from __future__ import annotations
@@ -20,14 +21,14 @@ from geometry_msgs.msg import Vector3Stamped
 from sensor_msgs.msg import Imu, MagneticField
 
 from spacecraft_sim.control.from_scenario import build_controller
-from spacecraft_sim.scenario import load
+from spacecraft_sim.scenario import load, loads
 from spacecraft_sim.sensors.registry import steps_between_samples
 
 from . import topics
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 
-DEFAULTS: dict[str, Any] = {"scenario": "", "kind": ""}
+DEFAULTS: dict[str, Any] = {"scenario": "", "scenario_text": "", "kind": ""}
 HORIZON = "/sensors/spinner_horizon"
 MAGNETOMETER = "/sensors/magnetometer"
 GYRO = "/sensors/gyro"
@@ -36,7 +37,8 @@ GYRO = "/sensors/gyro"
 class ControllerNode(SimNode):
     def __init__(self, **kwargs: Any):
         super().__init__("controller", DEFAULTS, **kwargs)
-        scenario = load(self.param("scenario"))
+        text = self.param("scenario_text")
+        scenario = loads(text) if text else load(self.param("scenario"))
         self.controller = build_controller(scenario, self.param("kind") or None)
         self.step_ns = scenario.step_ns
         self.horizon_every = steps_between_samples(scenario.sensors["spinner_horizon"]["rate"], scenario.step)

@@ -109,7 +109,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         specs.append(NodeSpec(f"sensor_{name}", f"sensor_{name}", SENSOR_NODES[name], params))
     if scenario.controller is not None and scenario.controller["type"] != "external":
         specs.append(NodeSpec("controller", "controller", "ControllerNode",
-                              {"scenario": scenario.path, "kind": scenario.controller["type"]}))
+                              {"scenario_text": scenario.source_text, "kind": scenario.controller["type"]}))
     recording = bag is not None and scenario.recorder["enabled"]
     specs.append(
         NodeSpec(

@@ -330,7 +330,9 @@ class Scenario:
         """A copy with top-level raw fields replaced (re-validated), e.g. ``duration="60 s"``."""
         raw = dict(self.raw)
         raw.update(changes)
-        return from_dict(raw, source_text=self.source_text, path=self.path)
+        # The text kept (and stored in bags) is what actually runs: the overrides are in it.
+        text = yaml.safe_dump(raw, sort_keys=False) if changes else self.source_text
+        return from_dict(raw, source_text=text, path=self.path)
 
 
 def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenario:

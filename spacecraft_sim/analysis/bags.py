@@ -15,6 +15,8 @@ import numpy as np
 STATE = "/plant/state"
 TORQUE_PREFIX = "/torque/"
 FIELD = "/env/magnetic_field"
+ORBIT = "/env/orbit"
+DIPOLE = "/control/dipole"
 
 
 @dataclass
@@ -28,6 +30,9 @@ class RecordedRun:
     torques: dict[str, np.ndarray] = field(default_factory=dict)  # source -> (N, 3) N m
     b_eci: np.ndarray | None = None  # (N, 3) T
     scenario_text: str = ""
+    r: np.ndarray | None = None  # (N, 3) m, eci
+    v: np.ndarray | None = None  # (N, 3) m/s, eci
+    dipole: np.ndarray | None = None  # (N, 3) A m^2, body: the command stamped t_k
 
     @property
     def t(self) -> np.ndarray:
@@ -42,8 +47,11 @@ def load_run(path: str | Path) -> RecordedRun:
     states: dict[int, tuple[list[float], list[float]]] = {}
     torques: dict[str, dict[int, list[float]]] = {}
     field_: dict[int, list[float]] = {}
+    orbit: dict[int, list[float]] = {}
+    dipole: dict[int, list[float]] = {}
     with AnyReader([path]) as reader:
-        conns = [c for c in reader.connections if c.topic in (STATE, FIELD) or c.topic.startswith(TORQUE_PREFIX)]
+        wanted = (STATE, FIELD, ORBIT, DIPOLE)
+        conns = [c for c in reader.connections if c.topic in wanted or c.topic.startswith(TORQUE_PREFIX)]
         if not any(c.topic == STATE for c in reader.connections):
             raise ValueError(f"{path}: no {STATE} topic in the bag")
         for con, _ts, raw in reader.messages(connections=conns):
@@ -55,6 +63,11 @@ def load_run(path: str | Path) -> RecordedRun:
             elif con.topic == FIELD:
                 b = m.magnetic_field
                 field_[stamp] = [b.x, b.y, b.z]
+            elif con.topic == ORBIT:
+                p, u = m.pose.pose.position, m.twist.twist.linear
+                orbit[stamp] = [p.x, p.y, p.z, u.x, u.y, u.z]
+            elif con.topic == DIPOLE:
+                dipole[stamp] = [m.vector.x, m.vector.y, m.vector.z]
             else:
                 tq = m.wrench.torque
                 torques.setdefault(con.topic[len(TORQUE_PREFIX) :], {})[stamp] = [tq.x, tq.y, tq.z]
@@ -63,6 +76,8 @@ def load_run(path: str | Path) -> RecordedRun:
     omega = np.array([states[s][1] for s in stamps])
     tau = {name: np.array([d.get(s, [np.nan] * 3) for s in stamps]) for name, d in torques.items()}
     b = np.array([field_.get(s, [np.nan] * 3) for s in stamps]) if field_ else None
+    rv = np.array([orbit.get(s, [np.nan] * 6) for s in stamps]) if orbit else None
+    m = np.array([dipole.get(s, [np.nan] * 3) for s in stamps]) if dipole else None
     text = ""
     meta = path / "metadata.yaml"
     if meta.exists():
@@ -70,7 +85,8 @@ def load_run(path: str | Path) -> RecordedRun:
 
         info = yaml.safe_load(meta.read_text()).get("rosbag2_bagfile_information", {})
         text = (info.get("custom_data") or {}).get("spacecraft_sim.scenario", "")
-    return RecordedRun(str(path), stamps, q, omega, tau, b, text)
+    return RecordedRun(str(path), stamps, q, omega, tau, b, text,
+                       None if rv is None else rv[:, :3], None if rv is None else rv[:, 3:], m)
 
 
 def align(runs: list[RecordedRun]) -> tuple[np.ndarray, list[RecordedRun]]:
@@ -85,6 +101,7 @@ def align(runs: list[RecordedRun]) -> tuple[np.ndarray, list[RecordedRun]]:
             RecordedRun(
                 r.path, common, r.q[idx], r.omega[idx], {k: v[idx] for k, v in r.torques.items()},
                 None if r.b_eci is None else r.b_eci[idx], r.scenario_text,
+                *(None if a is None else a[idx] for a in (r.r, r.v, r.dipole)),
             )
         )
     return common, out
