@@ -20,7 +20,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
-from spacecraft_sim.dynamics import RigidBody, constant_torque, linear_torque
+from spacecraft_sim.dynamics import HOLDS, RigidBody, torque_hold
 
 from . import topics
 from .common import DATA_QOS, RECORDER_WINDOW, SimNode, set_quat, set_stamp, set_vec, stamp_ns, vec
@@ -57,8 +57,8 @@ class PlantNode(SimNode):
         self.end_ns = int(p("end_ns"))
         self.sources = sorted(s for s in p("torque_sources") if s)
         self.hold = p("torque_hold")
-        if self.hold not in ("linear", "zoh"):
-            raise ValueError(f"parameter torque_hold: {self.hold!r} is not linear or zoh")
+        if self.hold not in HOLDS:
+            raise ValueError(f"parameter torque_hold: {self.hold!r} is not one of {HOLDS}")
         self.input_timeout = float(p("input_timeout"))
         self.startup_timeout = float(p("startup_timeout"))
         self.min_clock_subs = int(p("min_clock_subscribers"))
@@ -93,7 +93,7 @@ class PlantNode(SimNode):
         self.started = False
         self.created = time.monotonic()
         self.last_progress = time.monotonic()
-        self.previous_torque: np.ndarray | None = None
+        self.previous_torque: tuple[np.ndarray, np.ndarray] | None = None
         self.wall_start = 0.0
         self.wall_end = 0.0
         self.create_timer(0.05, self.tick)
@@ -187,11 +187,9 @@ class PlantNode(SimNode):
                 total = total + have[s]
             self.torques.pop(self.t_ns, None)
             dt = self.step_ns * 1e-9
-            if self.hold == "linear" and self.previous_torque is not None:
-                fn = linear_torque(self.previous_torque, total, dt)
-            else:
-                fn = constant_torque(total)
-            self.previous_torque = total
+            current = (total, self.x[:4].copy())
+            fn = torque_hold(self.hold, self.previous_torque, current, dt)
+            self.previous_torque = current
             self.x = self.body.propagate(self.x, dt, self.substeps, fn)
             self.k += 1
             self.t_ns = self.k * self.step_ns

@@ -26,8 +26,9 @@ from numpy.typing import ArrayLike, NDArray
 from . import quaternion as quat
 
 Array = NDArray[np.float64]
-TorqueFn = Callable[[float], Array]
-"""Torque (body, N m) as a function of the time since the start of the interval, s."""
+TorqueFn = Callable[[float, Array], Array]
+"""Torque (body, N m) as a function of the time since the start of the interval (s) and the
+attitude quaternion at that instant (for holds defined in the inertial frame)."""
 
 
 @dataclass(frozen=True)
@@ -68,10 +69,13 @@ class RigidBody:
 
     def rk4_step(self, x: Array, dt: float, torque: TorqueFn, s0: float = 0.0) -> Array:
         """One classical RK4 step of length ``dt`` from interval time ``s0``; quaternion renormalised."""
-        k1 = self.derivative(x, torque(s0))
-        k2 = self.derivative(x + 0.5 * dt * k1, torque(s0 + 0.5 * dt))
-        k3 = self.derivative(x + 0.5 * dt * k2, torque(s0 + 0.5 * dt))
-        k4 = self.derivative(x + dt * k3, torque(s0 + dt))
+        k1 = self.derivative(x, torque(s0, x[:4]))
+        x2 = x + 0.5 * dt * k1
+        k2 = self.derivative(x2, torque(s0 + 0.5 * dt, x2[:4]))
+        x3 = x + 0.5 * dt * k2
+        k3 = self.derivative(x3, torque(s0 + 0.5 * dt, x3[:4]))
+        x4 = x + dt * k3
+        k4 = self.derivative(x4, torque(s0 + dt, x4[:4]))
         out = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         out[:4] /= np.linalg.norm(out[:4])
         return out
@@ -103,7 +107,7 @@ def state(q: ArrayLike, omega: ArrayLike) -> Array:
 def constant_torque(torque: ArrayLike) -> TorqueFn:
     """Zero-order hold of one torque over the interval."""
     t = np.asarray(torque, dtype=float)
-    return lambda _s: t
+    return lambda _s, _q: t
 
 
 def linear_torque(previous: ArrayLike, current: ArrayLike, previous_interval: float) -> TorqueFn:
@@ -115,7 +119,39 @@ def linear_torque(previous: ArrayLike, current: ArrayLike, previous_interval: fl
     """
     cur = np.asarray(current, dtype=float)
     slope = (cur - np.asarray(previous, dtype=float)) / previous_interval
-    return lambda s: cur + slope * s
+    return lambda s, _q: cur + slope * s
+
+
+def linear_inertial_torque(
+    previous: ArrayLike, q_previous: ArrayLike, current: ArrayLike, q_current: ArrayLike, previous_interval: float
+) -> TorqueFn:
+    """First-order extrapolation of the torque in the **inertial** frame, applied in the body.
+
+    The environmental torques of a spinner turn with the body at the spin rate when seen in the
+    body, but change slowly (at the orbit rate) in inertial space, so extrapolating there keeps a
+    long exchange interval accurate: ``T_I(s) = T_I,k + (T_I,k - T_I,k-1) s / dt``, applied as
+    ``C(q(s))^T T_I(s)`` with the attitude ``q(s)`` of the integrator's stage.
+    """
+    cur = quat.rotate(q_current, current)
+    slope = (cur - quat.rotate(q_previous, previous)) / previous_interval
+    return lambda s, q: quat.rotate_inverse(q, cur + slope * s)
+
+
+HOLDS = ("linear", "linear_inertial", "zoh")
+
+
+def torque_hold(
+    kind: str, previous: tuple[Array, Array] | None, current: tuple[Array, Array], interval: float
+) -> TorqueFn:
+    """The torque over the next exchange interval from ``(torque_body, q)`` at the last two
+    exchange times (``previous`` is None at the first step: zero-order hold)."""
+    if kind not in HOLDS:
+        raise ValueError(f"torque hold must be one of {HOLDS}, got {kind!r}")
+    if previous is None or kind == "zoh":
+        return constant_torque(current[0])
+    if kind == "linear":
+        return linear_torque(previous[0], current[0], interval)
+    return linear_inertial_torque(previous[0], previous[1], current[0], current[1], interval)
 
 
 # --- closed form: torque-free axisymmetric body ------------------------------------------------

@@ -241,7 +241,7 @@ CONTROLLER = Section(
 
 PLANT = Section(
     {
-        "torque_hold": default(Choice(("linear", "zoh")), "linear"),
+        "torque_hold": default(Choice(("linear", "linear_inertial", "zoh")), "linear"),
         "input_timeout": default(Q("s", lo=0.0, lo_open=True), 20.0),
     }
 )

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import RigidBody, constant_torque, linear_torque
+from .dynamics import RigidBody, torque_hold
 from .environment import EnvironmentConfig, EnvironmentModel
 from .initial import initial_state, orbit_elements
 from .scenario import Scenario
@@ -81,8 +81,9 @@ def simulate(scenario: Scenario, sources: Iterable[str] | None = None) -> Trajec
             total = total + tau
         if k == n_steps:
             break
-        fn = linear_torque(previous, total, dt) if hold == "linear" and previous is not None else constant_torque(total)
-        previous = total
+        current = (total, x[:4].copy())
+        fn = torque_hold(hold, previous, current, dt)
+        previous = current
         x = body.propagate(x, dt, scenario.integration_substeps, fn)
     t = np.arange(n_steps + 1) * dt
     return Trajectory(t, qs, ws, taus)

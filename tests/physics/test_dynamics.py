@@ -72,9 +72,28 @@ def test_linear_hold_is_second_order():
     """Extrapolating the torque linearly across a step halves the error order of the coupling."""
     previous, current = np.array([0.0, 1.0, 0.0]), np.array([0.0, 2.0, 0.0])
     fn = linear_torque(previous, current, 0.5)
-    assert np.allclose(fn(0.25), [0.0, 2.5, 0.0])
+    assert np.allclose(fn(0.25, None), [0.0, 2.5, 0.0])
 
 
 def test_rejects_non_symmetric_inertia():
     with pytest.raises(ValueError):
         RigidBody(np.array([[1.0, 0.1, 0], [0, 1, 0], [0, 0, 1]]))
+
+
+def test_inertial_hold_keeps_a_torque_fixed_in_space_exact_while_the_body_spins():
+    """A torque fixed in inertial space, sampled in the body at two exchange times: the inertial
+    linear hold reproduces it exactly over a long interval; the body-frame hold does not."""
+    from spacecraft_sim.dynamics import torque_hold
+
+    body = RigidBody(ARRS_INERTIA)
+    tau_inertial = np.array([1e-5, 0.0, 2e-5])
+    exact = lambda _s, q: quat.rotate_inverse(q, tau_inertial)  # noqa: E731
+    x0 = state(quat.from_axis_angle([0, 0, 1], 0.3), [0.0, 3 * RPM, 0.0])
+    x_prev = body.propagate(x0, 2.0, 20, exact)
+    x_ref = body.propagate(x_prev, 2.0, 20, exact)
+    prev = (quat.rotate_inverse(x0[:4], tau_inertial), x0[:4])
+    cur = (quat.rotate_inverse(x_prev[:4], tau_inertial), x_prev[:4])
+    x_inertial = body.propagate(x_prev, 2.0, 20, torque_hold("linear_inertial", prev, cur, 2.0))
+    x_body = body.propagate(x_prev, 2.0, 20, torque_hold("linear", prev, cur, 2.0))
+    assert np.max(np.abs(x_inertial - x_ref)) < 1e-15
+    assert np.max(np.abs(x_body[4:] - x_ref[4:])) > 1e-8
