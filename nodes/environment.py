@@ -66,9 +66,9 @@ class EnvironmentNode(SimNode):
                 atmosphere=p("atmosphere"),
                 corotating_atmosphere=p("corotating_atmosphere"),
                 solar_constant=p("solar_constant"),
+                solar_pressure_override=None if p("solar_pressure_override") < 0 else p("solar_pressure_override"),
             )
         )
-        self.pressure_override = float(p("solar_pressure_override"))
         self.step_ns = int(p("step_ns"))
         self.batch = int(p("batch"))
         self._cache: dict[int, Any] = {}
@@ -94,42 +94,33 @@ class EnvironmentNode(SimNode):
             self._cache = {tn: (s, j) for j, tn in enumerate(times_ns)}
         return self._cache[t_ns]
 
+    @staticmethod
+    def _stamped(cls: type, t_ns: int) -> Any:
+        msg = cls()
+        set_stamp(msg.header.stamp, t_ns)
+        msg.header.frame_id = "eci"
+        return msg
+
     def on_clock(self, msg: Clock) -> None:
         t_ns = stamp_ns(msg.clock)
         if t_ns <= self._last:
             return
         self._last = t_ns
         s, j = self.sample(t_ns)
-        frame = "eci"
-        orbit = Odometry()
-        set_stamp(orbit.header.stamp, t_ns)
-        orbit.header.frame_id = frame
-        orbit.child_frame_id = frame
+        orbit = self._stamped(Odometry, t_ns)
+        orbit.child_frame_id = "eci"
         set_vec(orbit.pose.pose.position, s.r[j])
         orbit.pose.pose.orientation.w = 1.0
         set_vec(orbit.twist.twist.linear, s.v[j])
-        field = MagneticField()
-        set_stamp(field.header.stamp, t_ns)
-        field.header.frame_id = frame
+        field = self._stamped(MagneticField, t_ns)
         set_vec(field.magnetic_field, s.b_eci[j])
-        sun = Vector3Stamped()
-        set_stamp(sun.header.stamp, t_ns)
-        sun.header.frame_id = frame
+        sun = self._stamped(Vector3Stamped, t_ns)
         set_vec(sun.vector, s.sun_direction[j])
-        solar = FluidPressure()
-        set_stamp(solar.header.stamp, t_ns)
-        solar.header.frame_id = frame
-        pressure = float(s.solar_pressure[j])
-        if self.pressure_override >= 0.0:
-            pressure = self.pressure_override if pressure > 0.0 else 0.0
-        solar.fluid_pressure = pressure
-        air = Vector3Stamped()
-        set_stamp(air.header.stamp, t_ns)
-        air.header.frame_id = frame
+        solar = self._stamped(FluidPressure, t_ns)
+        solar.fluid_pressure = float(s.solar_pressure[j])
+        air = self._stamped(Vector3Stamped, t_ns)
         set_vec(air.vector, s.air_velocity[j])
-        dyn = FluidPressure()
-        set_stamp(dyn.header.stamp, t_ns)
-        dyn.header.frame_id = frame
+        dyn = self._stamped(FluidPressure, t_ns)
         dyn.fluid_pressure = float(s.dynamic_pressure[j])
         for topic, m in (
             (topics.ORBIT, orbit),

@@ -52,6 +52,9 @@ class EnvironmentConfig:
     atmosphere: str = "exponential"
     corotating_atmosphere: bool = True
     solar_constant: float = SOLAR_CONSTANT
+    solar_pressure_override: float | None = None
+    """A fixed solar radiation pressure (Pa) in sunlight instead of ``E0/c (AU/d)^2`` (seed 000
+    uses 1e-7 lb/ft^2); still scaled by the illuminated fraction."""
     j2: bool = False
 
     def __post_init__(self) -> None:
@@ -135,7 +138,10 @@ class EnvironmentModel:
         r_sun = sun.sun_position_eci(tt, cfg.epoch, interpolate=True)
         sun_dir = sun.sun_direction(r, r_sun)
         lit = np.asarray(sun.illumination(r, r_sun, cfg.shadow), dtype=float).reshape(n)
-        p_sun = np.asarray(sun.solar_pressure(r, r_sun, cfg.solar_constant, "none"), dtype=float) * lit
+        if cfg.solar_pressure_override is not None:
+            p_sun = cfg.solar_pressure_override * lit
+        else:
+            p_sun = np.asarray(sun.solar_pressure(r, r_sun, cfg.solar_constant, "none"), dtype=float) * lit
 
         _lat, _lon, height = ecef_to_geodetic(r_ecef)
         height = np.asarray(height, dtype=float).reshape(n)

@@ -44,6 +44,7 @@ def environment_model(scenario: Scenario) -> EnvironmentModel:
             atmosphere=env["atmosphere"],
             corotating_atmosphere=env["corotating_atmosphere"],
             solar_constant=env["solar_constant"],
+            solar_pressure_override=env["solar_pressure"],
         )
     )
 
@@ -53,7 +54,6 @@ def simulate(scenario: Scenario, sources: Iterable[str] | None = None) -> Trajec
     names = sorted(scenario.torques if sources is None else sources)
     models = [build_source(n, source_params(n, scenario)) for n in names]
     model = environment_model(scenario)
-    override = scenario.environment["solar_pressure"]
     body = RigidBody(scenario.spacecraft["inertia"])
     q0, omega0 = initial_state(scenario)
     x = np.concatenate((q0, omega0))
@@ -71,8 +71,6 @@ def simulate(scenario: Scenario, sources: Iterable[str] | None = None) -> Trajec
             times_ns = [(k + i) * step_ns for i in range(ENV_BATCH)]
             batch = model.sample(np.array(times_ns, dtype=float) * 1e-9)
         env = batch.at(j)  # type: ignore[union-attr]
-        if override is not None:
-            env.solar_pressure = override if env.solar_pressure > 0.0 else 0.0
         qs[k], ws[k] = x[:4], x[4:]
         total = np.zeros(3)
         for name, m in zip(names, models):
