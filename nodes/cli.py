@@ -23,6 +23,8 @@ NODE_MODULES = {
     "torque_eddy_current": "torque_eddy_current",
     "torque_gravity_gradient": "torque_gravity_gradient",
     "torque_magnetic_actuator": "torque_magnetic_actuator",
+    "torque_solar_pressure": "torque_solar_pressure",
+    "torque_aerodynamic": "torque_aerodynamic",
     "controller": "controller",
     **{f"sensor_{s}": f"sensor_{s}" for s in
        ("magnetometer", "horizon", "spinner_horizon", "sun_sensor", "sun_mapper", "star_mapper", "gyro")},

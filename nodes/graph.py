@@ -23,6 +23,8 @@ TORQUE_NODES = {
     "eddy_current": ("torque_eddy_current", "EddyCurrentNode"),
     "gravity_gradient": ("torque_gravity_gradient", "GravityGradientNode"),
     "magnetic_actuator": ("torque_magnetic_actuator", "MagneticActuatorNode"),
+    "solar_pressure": ("torque_solar_pressure", "SolarPressureNode"),
+    "aerodynamic": ("torque_aerodynamic", "AerodynamicNode"),
 }
 """Torque source -> (module, node class)."""
 

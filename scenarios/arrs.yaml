@@ -4,14 +4,15 @@
 # converted to SI once, on load.  Every assumption the paper leaves open is marked ASSUMED and
 # listed in README.md ("What the ARRS scenario assumes").
 name: arrs
-description: ARRS spinner, seed 000 Table 1, five environmental torques (this issue wires three)
+description: ARRS spinner, seed 000 Table 1, the five environmental torques
 
-# ASSUMED: the paper gives the phasing (a 3:00 p.m. ascending node for RAAN 45 deg) but no date or
-# time of day.  The phasing puts the sun at right ascension ~0 (a March equinox); the year is the
-# paper's era (its field: IGRF at 1975); the time of day (the geographic longitude of the ground
-# track) is the one whose eddy-current spin decay best matches the paper's own Table 2 column
-# (least squares over 5..45 min; README "What the ARRS scenario assumes").
-epoch: "1975-03-21T12:40:00Z"
+# ASSUMED: the paper gives the phasing ("3:00 a.m. or 3:00 p.m." nodes for RAAN 45 deg) but no date
+# or time of day.  Its solar torque acts from the start, so the run starts on the sunlit side: the
+# descending node (where the run starts, heading south) at 3 p.m., the ascending node at 3 a.m.,
+# which puts the sun at right ascension ~180 deg (a September equinox).  The year is the paper's era
+# (IGRF at 1975).  The time of day (the ground track's longitude) is the one whose eddy-current spin
+# decay best matches the paper's own Table 2 column (least squares over 5..45 min; README).
+epoch: "1975-09-23T00:20:00Z"
 duration: 45 min        # the paper's Tables 2-3 run to 45 min
 step: 0.1 s             # exchange interval of the node graph (torques are evaluated at this rate)
 integration_step: 0.1 s # the plant's RK4 step (a whole fraction of step)
@@ -32,6 +33,7 @@ environment:
   atmosphere: exponential
   corotating_atmosphere: true
   solar_constant: 1396 W/m^2    # the paper's E0
+  solar_pressure: 1e-7 lb/ft^2  # the paper's constant P_e (E0/c would be 4.66e-6 Pa); 0 in shadow
 
 spacecraft:
   inertia: {value: [[54.2, 0, 0], [0, 65, 0], [0, 0, 54.2]], unit: slug*ft^2}   # Table 1
@@ -41,6 +43,9 @@ spacecraft:
     tilt_azimuth: 270 deg             # ASSUMED: tilted toward -along-track at the epoch (see README)
     cone_angle: 0.61 deg              # "a cone angle of 0.61 deg was obtained"
     spin_phase: 0 deg                 # ASSUMED
+  # Fig. 1's craft (hexagonal cylinder, six solar panels at the +y end): the built-in model, whose
+  # dimensions are ASSUMED (docs/pressure_torques.md) to give the paper's torque magnitudes.
+  surfaces: arrs
 
 torques:
   residual_magnetic:
@@ -53,6 +58,10 @@ torques:
     k: 6.226e-6 ft-lb-s/G^2       # K = p3
     p: {value: [2.075e-6, 7.20e-6, 6.226e-6], unit: ft-lb-s/G^2}   # Eq. (5) values, for model: three_coefficient
   gravity_gradient: {}
+  solar_pressure:
+    fast_mode: false              # true: the paper's "modified program" (one spin cycle tabulated)
+  aerodynamic:
+    dissipative: false            # the paper drops Eq. (11)'s dissipative term (1e-4 of the pressure term)
 
 plant:
   torque_hold: linear   # torques extrapolated linearly across an exchange interval (2nd order)

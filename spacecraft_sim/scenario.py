@@ -126,10 +126,45 @@ INITIAL = Section(
     "makes cone_angle with the spin axis (nutation).",
 )
 
+class Surfaces:
+    """``arrs`` (the built-in ARRS geometry of seed 000, Fig. 1) or a surface model mapping
+    (``spacecraft_sim.surfaces.FROM_DICT_LAYOUT``) whose lengths and angles may carry units."""
+
+    def parse(self, path: str, value: object) -> dict[str, Any]:
+        from .surfaces import SurfaceModel, SurfaceModelError, arrs_surface_model
+
+        if value == "arrs":
+            return {"builtin": "arrs"}
+        try:
+            d = _si_tree(value, path)
+            SurfaceModel.from_dict(d)  # validate now: one error naming the field
+        except SurfaceModelError as exc:
+            raise ScenarioError(path, str(exc)) from None
+        return d
+
+
+def _si_tree(value: Any, path: str) -> Any:
+    """Numbers and unit strings of a nested mapping to SI (lengths m, angles rad)."""
+    from .units import UnitError, registry
+
+    if isinstance(value, dict):
+        return {k: _si_tree(v, f"{path}.{k}") for k, v in value.items()}
+    if isinstance(value, list):
+        return [_si_tree(v, f"{path}[{i}]") for i, v in enumerate(value)]
+    if isinstance(value, str) and value and (value[0].isdigit() or value[0] in "+-."):
+        try:
+            q = registry().Quantity(value)
+            return float(q.to_base_units().magnitude)
+        except Exception:
+            raise ScenarioError(path, f"cannot read {value!r} as a quantity") from None
+    return value
+
+
 SPACECRAFT = Section(
     {
         "inertia": required(Arr("kg*m**2", (3, 3))),
         "initial": required(INITIAL),
+        "surfaces": optional(Surfaces()),
     },
     check=_check_inertia,
 )
@@ -153,6 +188,16 @@ TORQUES = Named(
             doc="sphere: K (w x B) x B (Eq. 2); three_coefficient: Eq. (4) with p1..p3.",
         ),
         "gravity_gradient": Section({}, doc="3 mu/R^3 r x (I r) (seed 000, Eq. 9), full inertia."),
+        "solar_pressure": Section(
+            {"fast_mode": default(Flag(), False)},
+            doc="seed 000 Eqs. (6)-(8) over the sunlit surfaces with self-shadowing; fast_mode: "
+            "tabulated over one spin cycle and interpolated",
+        ),
+        "aerodynamic": Section(
+            {"dissipative": default(Flag(), False)},
+            doc="seed 000 Eq. (12) over the surfaces facing the flow (both shadow regimes); "
+            "dissipative: the second term of Eq. (11)",
+        ),
         "magnetic_actuator": Section(
             {
                 "max_dipole": required(Q("A*m**2", lo=0.0, lo_open=True)),
@@ -346,6 +391,9 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
                 f"sensors.{name}.rate",
                 f"{cfg['rate']:g} Hz must be the exchange rate {1 / step:g} Hz divided by a whole number",
             )
+    for pressure in ("solar_pressure", "aerodynamic"):
+        if pressure in d["torques"] and d["spacecraft"]["surfaces"] is None:
+            raise ScenarioError("spacecraft.surfaces", f"missing (required by torques.{pressure}; 'arrs' for the built-in ARRS)")
     if d["controller"] is not None:
         if "magnetic_actuator" not in d["torques"]:
             raise ScenarioError("controller", "needs torques.magnetic_actuator (the coils it commands)")

@@ -73,6 +73,51 @@ def _gravity_gradient(p: dict[str, Any]) -> TorqueSource:
     return TorqueSource("gravity_gradient", ("r",), torque)
 
 
+def surface_model(p: dict[str, Any]) -> Any:
+    """The surface model of a source's parameters: ``surfaces_json`` (a scenario's
+    ``spacecraft.surfaces`` in SI, as JSON) or the built-in ARRS geometry."""
+    import json
+
+    from ..surfaces import SurfaceModel, arrs_surface_model
+
+    spec = json.loads(p.get("surfaces_json") or '{"builtin": "arrs"}')
+    return arrs_surface_model() if spec.get("builtin") == "arrs" else SurfaceModel.from_dict(spec)
+
+
+def _solar_pressure(p: dict[str, Any]) -> TorqueSource:
+    from .solar_pressure import SolarTorqueTable, solar_pressure_torque
+
+    model = surface_model(p)
+    table = SolarTorqueTable(model, np.radians(np.arange(-90.0, 90.1, 5.0))) if p.get("fast_mode") else None
+
+    def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        if env.solar_pressure <= 0.0:
+            return np.zeros(3)
+        s_body = quat.rotate_inverse(q, env.sun_direction)
+        if table is not None:
+            return table(s_body, env.solar_pressure)
+        return solar_pressure_torque(s_body, env.solar_pressure, model)
+
+    return TorqueSource("solar_pressure", ("sun_direction", "solar_pressure"), torque)
+
+
+def _aerodynamic(p: dict[str, Any]) -> TorqueSource:
+    from .aerodynamic import aerodynamic_torque
+
+    model = surface_model(p)
+    dissipative = bool(p.get("dissipative", False))
+
+    def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        u = np.asarray(env.air_velocity, dtype=float)
+        v2 = float(u @ u)
+        if v2 == 0.0:
+            return np.zeros(3)
+        density = 2.0 * env.dynamic_pressure / v2  # the documented way back from /env/dynamic_pressure
+        return aerodynamic_torque(quat.rotate_inverse(q, u), density, model, omega, dissipative)
+
+    return TorqueSource("aerodynamic", ("air_velocity", "dynamic_pressure"), torque)
+
+
 def _magnetic_actuator(p: dict[str, Any]) -> TorqueSource:
     from .magnetic_actuator import MagneticActuator, magnetic_torque
 
@@ -91,6 +136,8 @@ BUILDERS: dict[str, Callable[[dict[str, Any]], TorqueSource]] = {
     "eddy_current": _eddy_current,
     "gravity_gradient": _gravity_gradient,
     "magnetic_actuator": _magnetic_actuator,
+    "solar_pressure": _solar_pressure,
+    "aerodynamic": _aerodynamic,
 }
 
 
@@ -110,6 +157,10 @@ def source_params(name: str, scenario: Any) -> dict[str, Any]:
         if value is None:
             continue
         out[key] = [float(x) for x in np.ravel(value)] if isinstance(value, np.ndarray) else value
+    if name in ("solar_pressure", "aerodynamic"):
+        import json
+
+        out["surfaces_json"] = json.dumps(scenario.spacecraft["surfaces"] or {"builtin": "arrs"})
     if name == "gravity_gradient":
         out["gravitational_parameter"] = float(scenario.orbit["gravitational_parameter"])
         out["inertia"] = [float(x) for x in scenario.spacecraft["inertia"].ravel()]
