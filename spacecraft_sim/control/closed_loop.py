@@ -335,75 +335,10 @@ def run_closed_loop(
 
 
 def load_config(path: str | Path) -> tuple[ClosedLoopConfig, dict[str, float]]:
-    """Read ``scenarios/spinner_magnetic_control.yaml`` (draft format, units in strings).
+    """The closed-loop configuration of a scenario file (``scenarios/spinner_magnetic_control.yaml``)
+    and ``{"duration": s, "step": s}``, through the scenario loader."""
+    from ..scenario import load
+    from .from_scenario import controller_config
 
-    Returns the config and ``{"duration": s, "step": s}``.  A stop-gap until the scenario loader
-    grows the controller/sensor/actuator sections.
-    """
-    import yaml
-
-    from ..units import array_to_si, to_si
-
-    d = yaml.safe_load(Path(path).read_text())
-    o = d["orbit"]
-    orbit = {
-        "perigee_altitude": to_si(o["perigee_altitude"], "m"),
-        "apogee_altitude": to_si(o["apogee_altitude"], "m"),
-        "inclination": to_si(o["inclination"], "rad"),
-        "raan": to_si(o.get("raan", 0), "rad"),
-        "argument_of_perigee": to_si(o.get("argument_of_perigee", 0), "rad"),
-        "true_anomaly": to_si(o.get("true_anomaly", 0), "rad"),
-    }
-    el = orbit_elements(orbit)
-    sc = d["spacecraft"]
-    ini = sc["initial"]
-    nominal = to_si(sc["nominal_spin_rate"], "rad/s")
-    initial = {
-        "spin_rate": nominal * (1.0 + float(ini.get("spin_rate_error", 0.0))),
-        "tilt_from_orbit_normal": to_si(ini.get("tilt_from_orbit_normal", 0), "rad"),
-        "tilt_azimuth": to_si(ini.get("tilt_azimuth", 0), "rad"),
-        "cone_angle": to_si(ini.get("cone_angle", 0), "rad"),
-        "spin_phase": to_si(ini.get("spin_phase", 0), "rad"),
-    }
-    inertia = array_to_si(sc["inertia"], "kg*m**2", (3, 3))
-    act = d["actuator"]
-    sens = d["sensors"]
-    env = d.get("environment", {})
-    ctl_raw = d.get("controller", {})
-    ctl: dict[str, Any] = {}
-    units = {
-        "spin_time_constant": "s",
-        "pointing_horizon": "s",
-        "simple_time_constant": "s",
-        "nutation_time_constant": "s",
-        "roll_sigma": "rad",
-        "initial_sigma": "rad",
-        "initial_drift_sigma": "rad/s",
-        "q_angle": "rad**2/s",
-        "q_drift": "rad**2/s**3",
-    }
-    for key, value in ctl_raw.items():
-        if key == "reference_field":
-            continue
-        ctl[key] = to_si(value, units[key]) if key in units else value
-    cfg = ClosedLoopConfig(
-        epoch=str(d["epoch"]),
-        elements=el,
-        inertia=inertia,
-        initial=initial,
-        nominal_spin_rate=nominal,
-        max_dipole=to_si(act["max_dipole"], "A*m**2"),
-        latency_steps=int(act.get("latency_steps", 0)),
-        field_model=env.get("magnetic_field", "dipole"),
-        reference_field_model=str(ctl_raw.get("reference_field", env.get("magnetic_field", "dipole"))),
-        gravity_gradient=bool(env.get("gravity_gradient", True)),
-        horizon_period=to_si(sens["horizon"]["period"], "s"),
-        roll_noise=to_si(sens["horizon"]["noise"], "rad"),
-        roll_bias=to_si(sens["horizon"].get("bias", 0), "rad"),
-        magnetometer_noise=to_si(sens["magnetometer"]["noise"], "T"),
-        gyro_noise=to_si(sens["gyro"]["noise"], "rad/s"),
-        seed=int(d.get("seed", 0)),
-        substeps=max(1, round(to_si(d["step"], "s") / to_si(d.get("integration_step", d["step"]), "s"))),
-        controller=ctl,
-    )
-    return cfg, {"duration": to_si(d["duration"], "s"), "step": to_si(d["step"], "s")}
+    scenario = load(path)
+    return controller_config(scenario), {"duration": scenario.duration, "step": scenario.step}

@@ -36,6 +36,7 @@ def controller_config(scenario: Any) -> ClosedLoopConfig:
         gyro_noise=sensors.get("gyro", {}).get("noise_std", 0.0),
         seed=scenario.seed,
         substeps=scenario.integration_substeps,
+        gravity_gradient="gravity_gradient" in scenario.torques,
         controller={k: c[k] for k in PASS_THROUGH if c.get(k) is not None},
     )
 

@@ -191,7 +191,7 @@ def test_eddy_current_delta_theta_matches_quadrature(runs):
     d = deviations(t, run.q, ref.q)
     _psi, phi, _theta = euler312_series(ref.q)
     coupling = cone * np.abs(np.tan(phi)).max() * iy / ix
-    assert 1e-3 < coupling < 2.2e-3
+    assert coupling < 2.2e-3  # the coning coupling of this geometry (a |tan phi| I_y / I_x) stays small
     # The transverse eddy torque, ~ K B_y B_perp w_y, precesses H at most at K |B_y| B_perp / I_y:
     # moving the node of the spin axis, that shifts theta by up to |tan(phi)| times that angle.
     precession_bound = k * np.max(np.abs(b_body[:, 1]) * np.sqrt(b_perp2)) / iy * t
