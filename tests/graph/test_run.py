@@ -14,6 +14,7 @@ EXPECTED_TOPICS = {
     "/clock", "/plant/state", "/env/orbit", "/env/magnetic_field", "/env/sun_direction",
     "/env/solar_pressure", "/env/air_velocity", "/env/dynamic_pressure",
     "/torque/residual_magnetic", "/torque/eddy_current", "/torque/gravity_gradient",
+    "/torque/solar_pressure", "/torque/aerodynamic",
 }
 
 
@@ -48,8 +49,9 @@ def test_bag_holds_one_message_per_step_and_equals_the_plain_loop(tmp_path, layo
     assert np.allclose(t, ref.t, rtol=0, atol=1e-9)
     assert np.max(np.abs(q - ref.q)) == 0.0
     assert np.max(np.abs(w - ref.omega)) == 0.0
-    tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data["/torque/eddy_current"]])
-    assert np.max(np.abs(tau - ref.torques["eddy_current"])) == 0.0
+    for source in ref.torques:  # all five of seed 000's torques, each with one message per step
+        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data[f"/torque/{source}"]])
+        assert np.max(np.abs(tau - ref.torques[source])) == 0.0, source
 
 
 @pytest.mark.ros
