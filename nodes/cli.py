@@ -61,6 +61,8 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--from-bags", nargs="+", metavar="BAG", help="analyse recorded bags instead of running")
     d.add_argument("--reference", help="with --from-bags: the untorqued bag (default: the one named untorqued)")
     d.add_argument("--tolerance", type=float, default=14.0, help="prediction-time tolerance, arcsec (default 14)")
+    d.add_argument("--sensitivity", action="store_true",
+                   help="add the table of how the end deviations move with each of the paper's unknowns")
     d.add_argument("--no-progress", action="store_true")
     cr = sub.add_parser("control-report", help="settling time and dipole energy of closed-loop bags")
     cr.add_argument("bags", nargs="+")
@@ -197,6 +199,14 @@ def _deviations(args: argparse.Namespace) -> int:
         print("error: give a SCENARIO or --from-bags BAG...", file=sys.stderr)
         return 2
     report = write_report(bags, out, reference=reference, tolerance_arcsec=args.tolerance)
+    if args.sensitivity and args.scenario:
+        from spacecraft_sim.analysis.sensitivity import sensitivity, to_markdown
+
+        scenario = _load(args.scenario, args.duration)
+        table = to_markdown(sensitivity(scenario, jobs=args.jobs or 2), scenario.duration / 60)
+        with report.open("a") as f:
+            f.write("\n## Sensitivity to the paper's unknowns\n\n"
+                    "Plain-loop runs (the same physics as the graph), one unknown moved at a time:\n\n" + table)
     print(report.read_text())
     return 0
 
