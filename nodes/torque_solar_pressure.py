@@ -12,7 +12,7 @@ from typing import Any
 from .main import run_node
 from .torque_node import TorqueNode
 
-DEFAULTS: dict[str, Any] = {"surfaces_json": "", "fast_mode": False}
+DEFAULTS: dict[str, Any] = {"surfaces_json": "", "fast_mode": False, "magnitude": 0.0}
 
 
 class SolarPressureNode(TorqueNode):

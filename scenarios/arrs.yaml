@@ -29,7 +29,10 @@ orbit:
 
 environment:
   magnetic_field: igrf          # IGRF-14 at the epoch (ppigrf); dipole / centred_dipole are the cheap options
-  shadow: cylindrical
+  # ASSUMED: no Earth shadow.  The paper's solar model takes the exposed area as constant and its
+  # solar torque "essentially constant over the simulation period" (Fig. 4, Table 2 growing
+  # linearly to 45 min), i.e. no eclipse in its runs; cylindrical / conical model the shadow.
+  shadow: none
   atmosphere: exponential
   corotating_atmosphere: true
   solar_constant: 1396 W/m^2    # the paper's E0
@@ -60,6 +63,7 @@ torques:
   gravity_gradient: {}
   solar_pressure:
     fast_mode: false              # true: the paper's "modified program" (one spin cycle tabulated)
+    magnitude: 2.75e-6 ft-lb      # the paper's constant solar torque magnitude (direction from the geometry)
   aerodynamic:
     dissipative: false            # the paper drops Eq. (11)'s dissipative term (1e-4 of the pressure term)
 

@@ -86,7 +86,7 @@ ORBIT = Section(
 ENVIRONMENT = Section(
     {
         "magnetic_field": default(Choice(("igrf", "dipole", "centred_dipole", "none")), "igrf"),
-        "shadow": default(Choice(("cylindrical", "conical")), "cylindrical"),
+        "shadow": default(Choice(("cylindrical", "conical", "none")), "cylindrical"),
         "atmosphere": default(Choice(("exponential",)), "exponential"),
         "corotating_atmosphere": default(Flag(), True),
         "solar_constant": default(Q("W/m**2", lo=0.0), SOLAR_CONSTANT),
@@ -189,9 +189,10 @@ TORQUES = Named(
         ),
         "gravity_gradient": Section({}, doc="3 mu/R^3 r x (I r) (seed 000, Eq. 9), full inertia."),
         "solar_pressure": Section(
-            {"fast_mode": default(Flag(), False)},
+            {"fast_mode": default(Flag(), False), "magnitude": optional(Q("N*m", lo=0.0, lo_open=True))},
             doc="seed 000 Eqs. (6)-(8) over the sunlit surfaces with self-shadowing; fast_mode: "
-            "tabulated over one spin cycle and interpolated",
+            "tabulated over one spin cycle and interpolated; magnitude: scale the torque to this "
+            "constant magnitude (seed 000's 2.75e-6 ft-lb), keeping its direction",
         ),
         "aerodynamic": Section(
             {"dissipative": default(Flag(), False)},

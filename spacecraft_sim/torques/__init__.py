@@ -89,14 +89,20 @@ def _solar_pressure(p: dict[str, Any]) -> TorqueSource:
 
     model = surface_model(p)
     table = SolarTorqueTable(model, np.radians(np.arange(-90.0, 90.1, 5.0))) if p.get("fast_mode") else None
+    magnitude = float(p.get("magnitude") or 0.0)  # > 0: the torque is scaled to this constant magnitude
 
     def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
         if env.solar_pressure <= 0.0:
             return np.zeros(3)
         s_body = quat.rotate_inverse(q, env.sun_direction)
         if table is not None:
-            return table(s_body, env.solar_pressure)
-        return solar_pressure_torque(s_body, env.solar_pressure, model)
+            t = table(s_body, env.solar_pressure)
+        else:
+            t = solar_pressure_torque(s_body, env.solar_pressure, model)
+        if magnitude > 0.0:
+            norm = float(np.linalg.norm(t))
+            return t * (magnitude / norm) if norm > 0.0 else t
+        return t
 
     return TorqueSource("solar_pressure", ("sun_direction", "solar_pressure"), torque)
 

@@ -66,3 +66,21 @@ def test_45_minute_gravity_gradient_spin_change_is_small():
     d_theta, d_phi = _end_deviation(45, "gravity_gradient")
     assert abs(d_theta) < 3.0
     assert d_phi > 0.0  # the paper's delta-phi grows positive (+33.0 at 45 min)
+
+
+def test_45_minute_solar_precession_matches_table_2():
+    """Solar pressure at the paper's constant 2.75e-6 ft-lb: delta-phi within 10% of +73.5 arcsec."""
+    _, d_phi = _end_deviation(45, "solar_pressure")
+    print(f"solar d_phi at 45 min: {d_phi:.1f} arcsec, paper +73.5")
+    assert d_phi == pytest.approx(PAPER_TABLE2["d_phi"]["solar"][-1], rel=0.10)
+
+
+def test_45_minute_total_spin_decay_and_aerodynamic_spin_change():
+    """All five torques together: delta-theta within 5% of the paper's total (-3394.4 arcsec);
+    the aerodynamic torque alone changes theta by less than 3 arcsec."""
+    ref = _run(45, "igrf", "0.1 s", None)
+    total = simulate(_scenario(45))
+    d = deviations(ref.t, total.q, ref.q)
+    assert d.d_theta[-1] / ARCSEC == pytest.approx(PAPER_TABLE2["d_theta"]["total"][-1], rel=0.05)
+    d_theta_aero, _ = _end_deviation(45, "aerodynamic")
+    assert abs(d_theta_aero) < 3.0
