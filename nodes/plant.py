@@ -16,7 +16,7 @@ import time
 from typing import Any
 
 import numpy as np
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
@@ -85,8 +85,6 @@ class PlantNode(SimNode):
         self.command_lag = int(p("command_lag_steps"))
         self.command_seen_ns = -1
         if self.command_lag >= 0:
-            from geometry_msgs.msg import Vector3Stamped
-
             self.create_subscription(Vector3Stamped, topics.DIPOLE_COMMAND, self.on_command_probe, DATA_QOS)
         self.k = 0
         self.t_ns = 0
