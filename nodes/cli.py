@@ -198,7 +198,8 @@ def _deviations(args: argparse.Namespace) -> int:
     else:
         print("error: give a SCENARIO or --from-bags BAG...", file=sys.stderr)
         return 2
-    report = write_report(bags, out, reference=reference, tolerance_arcsec=args.tolerance)
+    report = write_report(bags, out, reference=reference, tolerance_arcsec=args.tolerance,
+                          scenario_path=args.scenario)
     if args.sensitivity and args.scenario:
         from spacecraft_sim.analysis.sensitivity import sensitivity, to_markdown
 

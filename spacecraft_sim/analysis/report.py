@@ -57,7 +57,12 @@ def _paper_name(name: str) -> str:
 
 
 def write_report(
-    bags: dict[str, Path], out: str | Path, *, reference: str = "untorqued", tolerance_arcsec: float = 14.0
+    bags: dict[str, Path],
+    out: str | Path,
+    *,
+    reference: str = "untorqued",
+    tolerance_arcsec: float = 14.0,
+    scenario_path: str | Path | None = None,
 ) -> Path:
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
@@ -158,6 +163,13 @@ def write_report(
     if figures:
         lines += ["## Figures", ""] + [f"![{f.stem}](figures/{f.name})" for f in figures] + [""]
 
+    if scenario_path is not None:
+        assumed = [ln.strip() for ln in Path(scenario_path).read_text().splitlines() if "ASSUMED" in ln]
+        if assumed:
+            lines += ["## Assumptions that differ from or go beyond the paper", "",
+                      f"From `{scenario_path}` (each line marked ASSUMED there; the reasons are in the "
+                      "README, 'What the ARRS scenario assumes'):", ""]
+            lines += [f"- `{ln}`" for ln in assumed] + [""]
     lines += ["## Where the paper's printed values are suspect", ""]
     lines += [f"- {k[0]} {k[1]} {k[2]} at {k[3]} min: {v}" for k, v in PAPER_SUSPECT.items()] + [""]
     report = out / "report.md"
