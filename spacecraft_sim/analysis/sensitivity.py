@@ -33,7 +33,8 @@ def variants(scenario: Scenario) -> list[Variant]:
         out.append(Variant(f"time of day {hours:+d} h", {"epoch": e}))
     e = epoch.replace(year=2026).strftime("%Y-%m-%dT%H:%M:%SZ")
     out.append(Variant("year 2026 (today's field)", {"epoch": e}))
-    for az in (90, 180, 270):
+    base_az = round(float(scenario.spacecraft["initial"]["tilt_azimuth"]) * 180.0 / 3.141592653589793) % 360
+    for az in [a for a in (0, 90, 180, 270) if a != base_az]:
         out.append(Variant(f"tilt azimuth {az} deg", {"initial": {**raw_initial, "tilt_azimuth": f"{az} deg"}}))
     out.append(Variant("spin phase 90 deg", {"initial": {**raw_initial, "spin_phase": "90 deg"}}))
     out.append(Variant("tilted dipole field", {"environment": {**scenario.raw.get("environment", {}),
