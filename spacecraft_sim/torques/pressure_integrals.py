@@ -451,28 +451,7 @@ def _project_polygon(verts: np.ndarray, O, n, p1, p2, eps: float) -> Poly | None
         return None
     xs = rel @ p1
     ys = rel @ p2
-    pts = list(zip(xs.tolist(), ys.tolist(), d.tolist()))
-    if d.min() < eps:  # clip to d >= eps
-        out = []
-        px, py, pd = pts[-1]
-        for x, y, dd in pts:
-            if dd >= eps:
-                if pd < eps:
-                    t = (pd - eps) / (pd - dd)
-                    out.append((px + t * (x - px), py + t * (y - py), eps))
-                out.append((x, y, dd))
-            elif pd >= eps:
-                t = (pd - eps) / (pd - dd)
-                out.append((px + t * (x - px), py + t * (y - py), eps))
-            px, py, pd = x, y, dd
-        pts = out
-    if len(pts) < 3:
-        return None
-    poly = [(x, y) for x, y, _ in pts]
-    a = _area(poly)
-    if abs(a) <= _EPS_AREA:
-        return None
-    return poly if a > 0 else poly[::-1]
+    return _shadow_of(list(zip(xs.tolist(), ys.tolist(), d.tolist())), eps)
 
 
 def _subtract(pieces: list[Poly], shadow: Poly) -> list[Poly]:
