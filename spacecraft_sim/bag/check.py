@@ -219,18 +219,8 @@ def _scan(
             break
         if isinstance(rec, Chunk):
             _scan_chunk(r, rec, pos, on_schema, on_channel, on_message)
-        elif isinstance(rec, Schema):
-            r.schemas[rec.id] = rec
-            if on_schema:
-                on_schema(rec)
-        elif isinstance(rec, Channel):
-            r.channels[rec.id] = rec
-            if on_channel:
-                on_channel(rec)
-        elif isinstance(rec, Message):
-            _count(r, rec)
-            if on_message:
-                on_message(rec)
+        elif _take(r, rec, on_schema, on_channel, on_message):
+            pass
         elif isinstance(rec, Metadata):
             r.metadata.append(rec)
             if on_metadata:
@@ -253,18 +243,26 @@ def _scan_chunk(r: _ScanResult, chunk: Chunk, offset: int, on_schema, on_channel
         return
     r.chunk_count += 1
     for rec in inner:
-        if isinstance(rec, Message):
-            _count(r, rec)
-            if on_message:
-                on_message(rec)
-        elif isinstance(rec, Schema):
-            r.schemas[rec.id] = rec
-            if on_schema:
-                on_schema(rec)
-        elif isinstance(rec, Channel):
-            r.channels[rec.id] = rec
-            if on_channel:
-                on_channel(rec)
+        _take(r, rec, on_schema, on_channel, on_message)
+
+
+def _take(r: _ScanResult, rec: Any, on_schema, on_channel, on_message) -> bool:  # type: ignore[no-untyped-def]
+    """Record a schema, channel or message (in or out of a chunk); False for any other record."""
+    if isinstance(rec, Message):
+        _count(r, rec)
+        if on_message:
+            on_message(rec)
+    elif isinstance(rec, Schema):
+        r.schemas[rec.id] = rec
+        if on_schema:
+            on_schema(rec)
+    elif isinstance(rec, Channel):
+        r.channels[rec.id] = rec
+        if on_channel:
+            on_channel(rec)
+    else:
+        return False
+    return True
 
 
 def _count(r: _ScanResult, m: Message) -> None:
