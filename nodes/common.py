@@ -131,10 +131,3 @@ class StampedInputs:
             for t in [t for t in self._by_stamp if t <= self._done]:
                 del self._by_stamp[t]
         return out
-
-    def missing(self) -> list[str]:
-        """Topics not yet seen for the oldest pending stamp."""
-        if not self._by_stamp:
-            return list(self.topics)
-        oldest = self._by_stamp[min(self._by_stamp)]
-        return [t for t in self.topics if t not in oldest]

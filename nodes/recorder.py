@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import struct
 import sys
-import time
 from typing import Any
 
 from rosgraph_msgs.msg import Clock
@@ -73,7 +72,6 @@ class RecorderNode(SimNode):
                 raw=True,
             )
         self.closed = False
-        self.first_done: float | None = None
 
     def on_message(self, topic: str, data: bytes) -> None:
         if self.closed:

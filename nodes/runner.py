@@ -137,7 +137,6 @@ def _run_single(
 ) -> RunResult:
     import rclpy
     from rclpy.context import Context
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from .common import overrides

@@ -33,9 +33,6 @@ from .schema import (
 )
 
 ANGLE = dict(unit="rad", display="deg")
-TORQUE_SOURCES = (
-    "residual_magnetic", "eddy_current", "gravity_gradient", "solar_pressure", "aerodynamic", "magnetic_actuator",
-)
 
 
 def _check_orbit(path: str, o: dict[str, Any]) -> None:
@@ -131,7 +128,7 @@ class Surfaces:
     (``spacecraft_sim.surfaces.FROM_DICT_LAYOUT``) whose lengths and angles may carry units."""
 
     def parse(self, path: str, value: object) -> dict[str, Any]:
-        from .surfaces import SurfaceModel, SurfaceModelError, arrs_surface_model
+        from .surfaces import SurfaceModel, SurfaceModelError
 
         if value == "arrs":
             return {"builtin": "arrs"}
@@ -145,7 +142,7 @@ class Surfaces:
 
 def _si_tree(value: Any, path: str) -> Any:
     """Numbers and unit strings of a nested mapping to SI (lengths m, angles rad)."""
-    from .units import UnitError, registry
+    from .units import registry
 
     if isinstance(value, dict):
         return {k: _si_tree(v, f"{path}.{k}") for k, v in value.items()}

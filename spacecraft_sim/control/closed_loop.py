@@ -36,7 +36,7 @@ from .. import quaternion as quat
 from ..constants import MU_EARTH
 from ..dynamics import RigidBody
 from ..environment import EnvironmentConfig, EnvironmentModel
-from ..initial import orbit_elements, spinner_initial_state
+from ..initial import spinner_initial_state
 from ..orbit import KeplerElements, elements_to_state
 from ..sensors import Magnetometer, SpinnerHorizonSensor
 from ..torques.magnetic_actuator import MagneticActuator, command_queue

@@ -86,7 +86,6 @@ def test_external_controller_closes_the_loop_and_repeats_exactly(tmp_path):
 
 @pytest.mark.ros
 def test_missing_external_controller_is_named(tmp_path):
-    d = yaml.safe_load(SPINNER.read_text())
     path = _scenario(tmp_path, "60 s", plant={"input_timeout": "3 s"})
     res = cli("run", str(path), "--bag", str(tmp_path / "bag"), "--controller", "external", "--no-progress")
     assert res.returncode == 1
