@@ -60,52 +60,37 @@ def test_signal_finishes_the_bag_and_leaves_no_process(tmp_path, layout, sig):
 
 
 @pytest.mark.ros
-def test_killed_torque_node_stops_the_run_naming_it(tmp_path):
+@pytest.mark.parametrize(
+    "node,fault", [("torque_eddy_current", "kill"), ("torque_gravity_gradient", "suspend")], ids=["dies", "hangs"]
+)
+def test_faulty_torque_node_stops_the_run_naming_it(tmp_path, node, fault):
+    """A torque node that dies (SIGKILL) or hangs (SIGSTOP): the runner exits within the input
+    timeout naming it, no process survives, and the bag holds every step before the fault."""
     path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
     bag = tmp_path / "bag"
     proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
     try:
         _wait_for_steps(bag, 600_000)
         me = psutil.Process(proc.pid)
-        victims = [c for c in me.children(recursive=True) if "torque_eddy_current" in " ".join(c.cmdline())]
-        assert victims, "the eddy-current node process was not found"
         children = me.children(recursive=True)
-        victims[0].kill()
-        killed_at = time.monotonic()
+        victims = [c for c in children if node in " ".join(c.cmdline())]
+        assert victims, f"the {node} process was not found"
+        getattr(victims[0], fault)()
+        faulted_at = time.monotonic()
         out, err = proc.communicate(timeout=60)
-        elapsed = time.monotonic() - killed_at
+        elapsed = time.monotonic() - faulted_at
     finally:
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 1
-    assert "torque_eddy_current" in out
+    assert node in out
     assert elapsed < 3.0 + 15.0  # the input timeout plus shutdown
     assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
     data = read_bag(bag)
-    n = len(data["/plant/state"])
-    assert n > 100
-    eddy = sorted(ts for ts, _ in data["/torque/eddy_current"])
-    assert eddy == [k * 100_000_000 for k in range(len(eddy))]  # every step before the kill
-
-
-@pytest.mark.ros
-def test_hung_torque_node_stops_the_run_naming_it(tmp_path):
-    """A node that hangs (SIGSTOP) is named like one that dies."""
-    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
-    bag = tmp_path / "bag"
-    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
-    try:
-        _wait_for_steps(bag, 600_000)
-        me = psutil.Process(proc.pid)
-        victim = next(c for c in me.children(recursive=True) if "torque_gravity_gradient" in " ".join(c.cmdline()))
-        victim.suspend()
-        out, err = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 1
-    assert "torque_gravity_gradient" in out
-    assert not victim.is_running() or victim.status() == psutil.STATUS_ZOMBIE
+    assert len(data["/plant/state"]) > 100
+    source = node.removeprefix("torque_")
+    stamps = sorted(ts for ts, _ in data[f"/torque/{source}"])
+    assert stamps == [k * 100_000_000 for k in range(len(stamps))]  # every step before the fault
 
 
 @pytest.mark.ros
