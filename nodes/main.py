@@ -1,8 +1,12 @@
 """Running one node (or several) until it finishes, fails, or is told to stop.
 
 Signals: SIGINT and SIGTERM set a flag that the spin loop checks, so a node (the recorder above
-all) closes cleanly and its bag is finished.  Exit codes: 0 finished, 1 failed (the message names
-the cause), 130/143 stopped by SIGINT/SIGTERM.
+all) closes cleanly and its bag is finished.  The first such signal also arms a kernel alarm
+(``SIGALRM``, whose default action ends the process without any Python code running), as does
+the end of the spin loop for any other reason: a node whose clean-up hangs, inside DDS or
+anywhere else, is gone ``STOP_DEADLINE_S`` later all the same.
+Exit codes: 0 finished, 1 failed (the message names the cause), 130/143 stopped by SIGINT/SIGTERM,
+142 (SIGALRM) clean-up overran the deadline.
 """
 
 from __future__ import annotations
@@ -20,10 +24,15 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 _stop_signal: list[int] = []
+STOP_DEADLINE_S = 8  # below the runner's 10 s grace before SIGKILL
 
 
 def install_signal_handlers() -> None:
+    signal.signal(signal.SIGALRM, signal.SIG_DFL)
+
     def handler(signum: int, _frame: Any) -> None:
+        if not _stop_signal:  # Ctrl-C reaches the runner's children twice (terminal, then runner)
+            signal.alarm(STOP_DEADLINE_S)
         _stop_signal.append(signum)
 
     signal.signal(signal.SIGINT, handler)
@@ -74,12 +83,14 @@ def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
     """``main()`` of a node module: init rclpy (``--ros-args`` honoured), spin, report, exit code."""
     install_signal_handlers()
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
+    node = executor = None
     try:
         node = factory()
         executor = make_executor(None)
         executor.add_node(node)
         outcome = spin_until(executor, [node], lambda: bool(node.finished))
+        if not _stop_signal:
+            signal.alarm(STOP_DEADLINE_S)  # clean-up, however the spin ended, gets the same deadline
         close = getattr(node, "close", None)
         if close is not None:
             close()
@@ -92,6 +103,13 @@ def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
         print(f"error: {outcome}", file=sys.stderr, flush=True)
         return 1
     finally:
+        # The executor lets go of the node's callbacks before the node (and its DDS participant)
+        # is destroyed: destroying a participant whose listeners an executor still serves can
+        # spin forever inside Fast DDS with the GIL held (seen with the EventsExecutor).
+        if executor is not None:
+            if node is not None:
+                executor.remove_node(node)
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         if rclpy.ok():
