@@ -2,7 +2,9 @@
 
 Domain ids are handed out through lock files (``fcntl.flock``) under the temp directory, so two
 runs at once on one machine never share a domain; a lock dies with its process, so a crashed run
-leaves nothing to clean.  Ids 101-232 are used (Fast DDS's port mapping allows up to 232; the low
+leaves nothing to clean.  The runner's child processes inherit the lock's file (``fileno``), so a
+domain stays taken until the last process of its run has exited: a run started after a killed one
+never lands in a domain where the killed run's nodes are still shutting down.  Ids 101-232 are used (Fast DDS's port mapping allows up to 232; the low
 ids are left to the user's own graphs).
 """
 
@@ -21,17 +23,30 @@ class DomainLease:
         self.domain_id = domain_id
         self._handle = handle
 
+    def fileno(self) -> int:
+        """The locked file's descriptor (for ``subprocess.Popen(pass_fds=...)``)."""
+        return self._handle
+
     def release(self) -> None:
         if self._handle >= 0:
             os.close(self._handle)
             self._handle = -1
 
     def environment(self) -> dict[str, str]:
-        """Environment variables that put a process in this lease's domain, localhost only."""
-        return {
+        """Environment variables that put a process in this lease's domain, localhost only.
+
+        Fast DDS is limited to its UDPv4 transport (unless the user chose transports or a profile
+        file): its shared-memory transport leaves segments and port locks in ``/dev/shm`` when a
+        process is killed, and a later run on the same ports was seen to miss its first samples.
+        Over loopback UDP the process-per-node layout is about 5% slower; the one-process layout
+        delivers intra-process either way."""
+        env = {
             "ROS_DOMAIN_ID": str(self.domain_id),
             "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
         }
+        if not (os.environ.get("FASTDDS_BUILTIN_TRANSPORTS") or os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE")):
+            env["FASTDDS_BUILTIN_TRANSPORTS"] = "UDPv4"
+        return env
 
 
 def acquire(preferred: int | None = None) -> DomainLease:

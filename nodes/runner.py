@@ -21,6 +21,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -194,17 +195,26 @@ def _run_single(
             if hasattr(n, "close"):
                 n.close()
             executor.remove_node(n)
+        executor.shutdown()  # before the nodes go: see spacecraft_sim_nodes.main.run_node
+        for n in nodes.values():
             n.destroy_node()
-        executor.shutdown()
         context.try_shutdown()
 
 
 # --- one process per node ----------------------------------------------------------------------
 
 
-def _die_with_parent() -> None:
-    libc = ctypes.CDLL("libc.so.6", use_errno=True)
-    libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+def _die_with_parent(parent: int) -> Callable[[], None]:
+    """``preexec_fn``: the child gets SIGTERM when the runner dies (SIGKILL included), and exits at
+    once if the runner died before the request was in place."""
+
+    def arm() -> None:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+        if os.getppid() != parent:
+            os._exit(1)
+
+    return arm
 
 
 def _run_multi(
@@ -217,6 +227,7 @@ def _run_multi(
     env.setdefault("AMENT_PREFIX_PATH", sys.prefix)
     procs: dict[str, subprocess.Popen[bytes]] = {}
     logs: dict[str, Path] = {}
+    os.environ.update(lease.environment())  # the runner's own /clock monitor joins the same way
     monitor = _ClockMonitor(lease.domain_id)
     bar = _progress(scenario.end_ns * 1e-9, progress)
     t0 = time.monotonic()
@@ -232,7 +243,8 @@ def _run_multi(
                     env=env,
                     stdout=log,
                     stderr=subprocess.STDOUT,
-                    preexec_fn=_die_with_parent,
+                    preexec_fn=_die_with_parent(os.getpid()),
+                    pass_fds=(lease.fileno(),),  # the domain stays leased while this child lives
                 )
         shown = 0.0
         plant_done_at: float | None = None
@@ -358,6 +370,6 @@ class _ClockMonitor:
 
     def close(self) -> None:
         self.executor.remove_node(self.node)
-        self.node.destroy_node()
         self.executor.shutdown()
+        self.node.destroy_node()
         self.context.try_shutdown()
