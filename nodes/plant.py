@@ -124,28 +124,31 @@ class PlantNode(SimNode):
             elif now - self.created > self.startup_timeout:
                 self.fail(f"start-up timed out after {self.startup_timeout:g} s waiting for " + "; ".join(missing))
             return
-        if now - self.last_progress > self.input_timeout:
-            self.fail(self.describe_stall())
+        # The first exchange is still start-up: a publisher that the plant sees may not yet see the
+        # plant (discovery is per side), and its t = 0 sample arrives once it does.
+        timeout = self.startup_timeout if self.k == 0 else self.input_timeout
+        if now - self.last_progress > timeout:
+            self.fail(self.describe_stall(timeout))
 
-    def describe_stall(self) -> str:
+    def describe_stall(self, timeout: float) -> str:
         have = self.torques.get(self.t_ns, {})
         silent = [s for s in self.sources if s not in have]
         t = self.t_ns * 1e-9
         if self.env_probe and self.env_seen_ns < self.t_ns:
             return (
-                f"no {self.env_probe} for t = {t:.3f} s within {self.input_timeout:g} s: "
+                f"no {self.env_probe} for t = {t:.3f} s within {timeout:g} s: "
                 "node 'environment' is silent (the torque nodes wait for it)"
             )
         needed_cmd = self.t_ns - (1 + self.command_lag) * self.step_ns
         if self.command_lag >= 0 and "magnetic_actuator" in silent and needed_cmd >= 0 and self.command_seen_ns < needed_cmd:
             return (
-                f"no {topics.DIPOLE_COMMAND} stamped t = {needed_cmd * 1e-9:.3f} s within {self.input_timeout:g} s: "
+                f"no {topics.DIPOLE_COMMAND} stamped t = {needed_cmd * 1e-9:.3f} s within {timeout:g} s: "
                 "the controller is silent (node 'controller', or your external controller: see "
                 "msgs_doc/topics/control_dipole.md)"
             )
         if silent:
             names = ", ".join(f"'torque_{s}' ({topics.torque(s)})" for s in silent)
-            return f"no torque for t = {t:.3f} s within {self.input_timeout:g} s from node(s) {names}"
+            return f"no torque for t = {t:.3f} s within {timeout:g} s from node(s) {names}"
         if self.wait_for_recorder:
             return f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder')"
         return f"stalled at t = {t:.3f} s"
