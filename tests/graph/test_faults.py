@@ -23,15 +23,40 @@ def _start(args, tmp_path):
     )
 
 
-def _wait_for_steps(bag, minimum, timeout=60.0):
-    """Wait until the recorder has flushed some chunks (the .mcap grows)."""
+def _survivors(children):
+    """The children still running (zombies count as gone), each with its command line and where it waits."""
+    out = []
+    for c in children:
+        try:
+            if c.is_running() and c.status() != psutil.STATUS_ZOMBIE:
+                wchan = open(f"/proc/{c.pid}/wchan").read()
+                out.append(f"pid {c.pid} {' '.join(c.cmdline()[-3:])} status {c.status()} wchan {wchan}")
+        except (psutil.NoSuchProcess, OSError):
+            pass
+    return out
+
+
+def _wait_for_steps(bag, minimum, proc, timeout=60.0):
+    """Wait until the recorder has flushed some chunks (the .mcap grows); if it does not, stop the
+    runner and show what it printed."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         files = list(bag.glob("*.mcap"))
         if files and files[0].stat().st_size > minimum:
             return
+        if proc.poll() is not None:
+            break
         time.sleep(0.2)
-    raise AssertionError(f"the bag {bag} did not grow past {minimum} bytes within {timeout} s")
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, err = proc.communicate()
+    raise AssertionError(
+        f"the bag {bag} did not grow past {minimum} bytes within {timeout} s; the runner printed:\n{out}\n{err}"
+    )
 
 
 @pytest.mark.ros
@@ -41,7 +66,7 @@ def test_signal_finishes_the_bag_and_leaves_no_process(tmp_path, layout, sig):
     bag = tmp_path / "bag"
     proc = _start(["run", str(path), "--bag", str(bag), "--layout", layout, "--no-progress"], tmp_path)
     try:
-        _wait_for_steps(bag, 600_000)
+        _wait_for_steps(bag, 600_000, proc)
         children = psutil.Process(proc.pid).children(recursive=True)
         proc.send_signal(sig)
         out, err = proc.communicate(timeout=60)
@@ -50,7 +75,7 @@ def test_signal_finishes_the_bag_and_leaves_no_process(tmp_path, layout, sig):
             proc.kill()
     assert proc.returncode == 128 + sig, err
     assert f"stopped by {signal.Signals(sig).name}" in out
-    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+    assert not _survivors(children)
     assert (bag / "metadata.yaml").exists()
     data = read_bag(bag)
     n = len(data["/plant/state"])
@@ -70,7 +95,7 @@ def test_faulty_torque_node_stops_the_run_naming_it(tmp_path, node, fault):
     bag = tmp_path / "bag"
     proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
     try:
-        _wait_for_steps(bag, 600_000)
+        _wait_for_steps(bag, 600_000, proc)
         me = psutil.Process(proc.pid)
         children = me.children(recursive=True)
         victims = [c for c in children if node in " ".join(c.cmdline())]
@@ -85,7 +110,7 @@ def test_faulty_torque_node_stops_the_run_naming_it(tmp_path, node, fault):
     assert proc.returncode == 1
     assert node in out
     assert elapsed < 3.0 + 15.0  # the input timeout plus shutdown
-    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+    assert not _survivors(children)
     data = read_bag(bag)
     assert len(data["/plant/state"]) > 100
     source = node.removeprefix("torque_")
@@ -99,12 +124,12 @@ def test_a_run_after_a_crashed_run_works(tmp_path):
     path = short_scenario(tmp_path, "45 min")
     bag = tmp_path / "bag"
     proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
-    _wait_for_steps(bag, 600_000)
+    _wait_for_steps(bag, 600_000, proc)
     children = psutil.Process(proc.pid).children(recursive=True)
     proc.kill()
     proc.wait(timeout=30)
     psutil.wait_procs(children, timeout=20)
-    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+    assert not _survivors(children)
     short = short_scenario(tmp_path, "10 s")
     res = subprocess.run(
         [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(short), "--bag", str(tmp_path / "again"),
@@ -122,7 +147,7 @@ def test_bag_check_recovers_a_killed_runs_bag(tmp_path):
     path = short_scenario(tmp_path, "45 min")
     bag = tmp_path / "bag"
     proc = _start(["run", str(path), "--bag", str(bag), "--no-progress"], tmp_path)
-    _wait_for_steps(bag, 600_000)
+    _wait_for_steps(bag, 600_000, proc)
     proc.kill()
     proc.wait(timeout=30)
     assert not (bag / "metadata.yaml").exists()
