@@ -73,3 +73,65 @@ def test_same_values_under_load(tmp_path):
     for source in ("residual_magnetic", "eddy_current", "gravity_gradient"):
         tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in bag[f"/torque/{source}"]])
         assert np.array_equal(tau, ref.torques[source]), source
+
+
+def test_a_domain_stays_leased_while_a_child_of_its_run_lives():
+    """The runner's children inherit the lock: a run started while a killed run's nodes are still
+    shutting down must not get their domain."""
+    from spacecraft_sim_nodes import domain
+
+    lease = domain.acquire()
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"], pass_fds=(lease.fileno(),))
+    try:
+        lease.release()  # the runner is gone; its child is not
+        with pytest.raises(RuntimeError, match=f"ROS domain {lease.domain_id} is in use"):
+            domain.acquire(lease.domain_id)
+    finally:
+        child.kill()
+        child.wait(timeout=10)
+    again = domain.acquire(lease.domain_id)  # the last process of the run has exited
+    assert again.domain_id == lease.domain_id
+    again.release()
+
+
+def test_lease_environment_keeps_fast_dds_off_shared_memory(monkeypatch):
+    from spacecraft_sim_nodes import domain
+
+    monkeypatch.delenv("FASTDDS_BUILTIN_TRANSPORTS", raising=False)
+    monkeypatch.delenv("FASTRTPS_DEFAULT_PROFILES_FILE", raising=False)
+    lease = domain.acquire()
+    try:
+        env = lease.environment()
+        assert env["ROS_DOMAIN_ID"] == str(lease.domain_id)
+        assert env["FASTDDS_BUILTIN_TRANSPORTS"] == "UDPv4"
+        monkeypatch.setenv("FASTDDS_BUILTIN_TRANSPORTS", "SHM")  # the user's choice is kept
+        assert "FASTDDS_BUILTIN_TRANSPORTS" not in lease.environment()
+    finally:
+        lease.release()
+
+
+@pytest.mark.ros
+def test_a_node_whose_clean_up_hangs_is_gone_by_the_deadline():
+    """After SIGTERM, a node process that never returns from its clean-up (as Fast DDS once did)
+    is ended by the kernel's SIGALRM within STOP_DEADLINE_S."""
+    import signal
+    import time
+
+    from spacecraft_sim_nodes.main import STOP_DEADLINE_S
+
+    code = (
+        "import os, signal, time\n"
+        "from spacecraft_sim_nodes.main import install_signal_handlers, stop_requested\n"
+        "install_signal_handlers()\n"
+        "os.kill(os.getpid(), signal.SIGTERM)\n"
+        "assert stop_requested() == signal.SIGTERM\n"
+        "print('cleaning up', flush=True)\n"
+        "signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGTERM, signal.SIGINT])\n"
+        "while True: time.sleep(1)  # a clean-up that never ends\n"
+    )
+    t0 = time.monotonic()
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=STOP_DEADLINE_S + 30)
+    elapsed = time.monotonic() - t0
+    assert "cleaning up" in res.stdout, res.stderr
+    assert res.returncode == -signal.SIGALRM
+    assert STOP_DEADLINE_S - 0.5 < elapsed < STOP_DEADLINE_S + 10
