@@ -52,20 +52,21 @@ SENSOR_NODES = {
 """Sensor -> node class (module ``sensor_<name>``)."""
 
 
-def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int]]:
-    """Topic -> (type, last stamp) of everything the recorder writes.
+def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
+    """Topic -> (type, last stamp, lock-stepped) of everything the recorder writes.
 
-    Lock-stepped topics have one message per exchange step (last stamp: the end); a sensor has one
-    per sample step (last stamp: its last sample at or before the end)."""
+    Lock-stepped topics have one message per exchange step (last stamp: the end) and gate the
+    recorder's acknowledgement; a sensor has one per sample step (last stamp: its last sample at
+    or before the end)."""
     end = scenario.end_ns
-    out = {t: (ty, end) for t, ty in topics.TYPES.items()}
+    out = {t: (ty, end, True) for t, ty in topics.TYPES.items()}
     for source in scenario.torques:
-        out[topics.torque(source)] = (topics.TORQUE_TYPE, end)
+        out[topics.torque(source)] = (topics.TORQUE_TYPE, end, True)
     if scenario.controller is not None:
-        out[topics.DIPOLE_COMMAND] = (topics.DIPOLE_COMMAND_TYPE, end)
+        out[topics.DIPOLE_COMMAND] = (topics.DIPOLE_COMMAND_TYPE, end, True)
     for name, cfg in scenario.sensors.items():
         every = steps_between_samples(cfg["rate"], scenario.step)
-        out[sensor_topic(name)] = (SENSOR_TYPES[name], (scenario.steps // every) * every * scenario.step_ns)
+        out[sensor_topic(name)] = (SENSOR_TYPES[name], (scenario.steps // every) * every * scenario.step_ns, False)
     return out
 
 
@@ -145,7 +146,10 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                 "RecorderNode",
                 {
                     "bag": str(bag),
-                    "topics": [f"{t}:{ty}:{last}" for t, (ty, last) in recorded_topics(scenario).items()],
+                    "topics": [
+                        f"{t}:{ty}:{last}" + (":step" if step else "")
+                        for t, (ty, last, step) in recorded_topics(scenario).items()
+                    ],
                     "end_ns": end_ns,
                     "scenario_text": scenario.source_text,
                     "chunk_size": scenario.recorder["chunk_size"],

@@ -150,7 +150,10 @@ class PlantNode(SimNode):
             names = ", ".join(f"'torque_{s}' ({topics.torque(s)})" for s in silent)
             return f"no torque for t = {t:.3f} s within {timeout:g} s from node(s) {names}"
         if self.wait_for_recorder:
-            return f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder')"
+            return (
+                f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder', "
+                "or a lock-stepped topic whose publisher has not reached it)"
+            )
         return f"stalled at t = {t:.3f} s"
 
     # --- inputs -------------------------------------------------------------------------------

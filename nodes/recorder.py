@@ -2,8 +2,11 @@
 
 Subscriptions are raw (the CDR bytes as received, never re-serialised).  Each message is logged at
 its own header stamp (simulated time; ``/clock`` at its clock value), so a bag reads the same
-whatever the machine load.  ``/recorder/progress`` (``rosgraph_msgs/Clock``) acknowledges the last
-``/plant/state`` stamp written, which bounds how far the plant may run ahead.  The bag is finished
+whatever the machine load.  ``/recorder/progress`` (``rosgraph_msgs/Clock``) acknowledges the
+stamp up to which **every** lock-stepped topic (one message per exchange step) is written, which
+bounds how far the plant may run ahead: a publisher whose match with the recorder comes late (DDS
+discovery is per pair, and slow under load) holds the plant back until its transient-local history
+has been delivered, so its keep-last history can never overflow before the recorder has it.  The bag is finished
 when every topic has reached ``end_ns`` or on SIGINT/SIGTERM (``close``).
 """
 
@@ -23,7 +26,7 @@ from .main import run_node
 
 DEFAULTS: dict[str, Any] = {
     "bag": "bag",
-    "topics": [""],  # "name:type[:last stamp ns]" (default last stamp: end_ns)
+    "topics": [""],  # "name:type[:last stamp ns[:step]]" (default last stamp: end_ns; "step": lock-stepped)
     "end_ns": -1,
     "scenario_text": "",
     "chunk_size": 262144,
@@ -58,9 +61,13 @@ class RecorderNode(SimNode):
         self.counts: dict[str, int] = {}
         self.progress_pub = self.create_publisher(Clock, topics.RECORDER_PROGRESS, DATA_QOS)
         self.final: dict[str, int] = {}
+        self.lockstep: list[str] = []
+        self.acked = -1
         for spec in specs:
             name, type_name, *rest = spec.split(":")
             self.final[name] = int(rest[0]) if rest else self.end_ns
+            if rest[1:] == ["step"]:
+                self.lockstep.append(name)
             self.writer.add_topic(name, type_name, [QOS_DICT])
             self.last[name] = -1
             self.counts[name] = 0
@@ -81,10 +88,13 @@ class RecorderNode(SimNode):
         self.counts[topic] += 1
         if t_ns > self.last[topic]:
             self.last[topic] = t_ns
-        if topic == topics.STATE:
-            ack = Clock()
-            set_stamp(ack.clock, t_ns)
-            self.progress_pub.publish(ack)
+        if topic in self.lockstep or not self.lockstep and topic == topics.STATE:
+            done = min(self.last[t] for t in self.lockstep) if self.lockstep else t_ns
+            if done > self.acked:
+                self.acked = done
+                ack = Clock()
+                set_stamp(ack.clock, done)
+                self.progress_pub.publish(ack)
         if self.end_ns >= 0 and not self.finished and all(v >= self.final[t] for t, v in self.last.items()):
             self.finished = True
 
