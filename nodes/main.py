@@ -80,7 +80,11 @@ def make_executor(context: Any) -> Any:
 
 
 def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
-    """``main()`` of a node module: init rclpy (``--ros-args`` honoured), spin, report, exit code."""
+    """``main()`` of a node module: init rclpy (``--ros-args`` honoured), spin, report, exit code.
+
+    It is a process's main, not a library call: the clean-up deadline stays armed through the
+    interpreter's exit (which can hang in DDS destructors too), so do not call it from a process
+    that means to go on for more than ``STOP_DEADLINE_S`` afterwards."""
     install_signal_handlers()
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     node = executor = None
