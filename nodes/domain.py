@@ -4,8 +4,8 @@ Domain ids are handed out through lock files (``fcntl.flock``) under the temp di
 runs at once on one machine never share a domain; a lock dies with its process, so a crashed run
 leaves nothing to clean.  The runner's child processes inherit the lock's file (``fileno``), so a
 domain stays taken until the last process of its run has exited: a run started after a killed one
-never lands in a domain where the killed run's nodes are still shutting down.  Ids 101-232 are used (Fast DDS's port mapping allows up to 232; the low
-ids are left to the user's own graphs).
+never lands in a domain where the killed run's nodes are still shutting down.  Ids 101-232 are
+used (Fast DDS's port mapping allows up to 232; the low ids are left to the user's own graphs).
 """
 
 from __future__ import annotations

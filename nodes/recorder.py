@@ -6,8 +6,8 @@ whatever the machine load.  ``/recorder/progress`` (``rosgraph_msgs/Clock``) ack
 stamp up to which **every** lock-stepped topic (one message per exchange step) is written, which
 bounds how far the plant may run ahead: a publisher whose match with the recorder comes late (DDS
 discovery is per pair, and slow under load) holds the plant back until its transient-local history
-has been delivered, so its keep-last history can never overflow before the recorder has it.  The bag is finished
-when every topic has reached ``end_ns`` or on SIGINT/SIGTERM (``close``).
+has been delivered, so its keep-last history can never overflow before the recorder has it.
+The bag is finished when every topic has reached ``end_ns`` or on SIGINT/SIGTERM (``close``).
 """
 
 from __future__ import annotations
