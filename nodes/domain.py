@@ -62,5 +62,8 @@ def acquire(preferred: int | None = None) -> DomainLease:
             continue
         return DomainLease(d, fd)
     if preferred is not None:
-        raise RuntimeError(f"ROS domain {preferred} is in use by another spacecraft_sim run; choose another --domain-id")
+        raise RuntimeError(
+            f"ROS domain {preferred} is in use by another spacecraft_sim run (or by the nodes of one that is "
+            "still shutting down); choose another --domain-id"
+        )
     raise RuntimeError(f"no free ROS domain id in {FIRST}-{LAST}: too many runs at once")
