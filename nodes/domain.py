@@ -13,6 +13,7 @@ from __future__ import annotations
 import fcntl
 import os
 import tempfile
+from collections.abc import MutableMapping
 from pathlib import Path
 
 FIRST, LAST = 101, 232
@@ -32,21 +33,20 @@ class DomainLease:
             os.close(self._handle)
             self._handle = -1
 
-    def environment(self) -> dict[str, str]:
-        """Environment variables that put a process in this lease's domain, localhost only.
+    def apply(self, env: MutableMapping[str, str]) -> None:
+        """Put a process environment (``os.environ``, or a child's copy) in this lease's domain,
+        discovering on localhost only (``ROS_LOCALHOST_ONLY``, deprecated in Jazzy, is dropped).
 
-        Fast DDS is limited to its UDPv4 transport (unless the user chose transports or a profile
-        file): its shared-memory transport leaves segments and port locks in ``/dev/shm`` when a
-        process is killed, and a later run on the same ports was seen to miss its first samples.
-        Over loopback UDP the process-per-node layout is about 5% slower; the one-process layout
-        delivers intra-process either way."""
-        env = {
-            "ROS_DOMAIN_ID": str(self.domain_id),
-            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-        }
-        if not (os.environ.get("FASTDDS_BUILTIN_TRANSPORTS") or os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE")):
+        Fast DDS is limited to its UDPv4 transport unless ``env`` already chooses transports or a
+        profile file: its shared-memory transport leaves segments and port locks in ``/dev/shm``
+        when a process is killed, and a later run on the same ports was seen to miss its first
+        samples.  Over loopback UDP the process-per-node layout is about 5% slower; the one-process
+        layout delivers intra-process either way."""
+        env["ROS_DOMAIN_ID"] = str(self.domain_id)
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        env.pop("ROS_LOCALHOST_ONLY", None)
+        if not (env.get("FASTDDS_BUILTIN_TRANSPORTS") or env.get("FASTRTPS_DEFAULT_PROFILES_FILE")):
             env["FASTDDS_BUILTIN_TRANSPORTS"] = "UDPv4"
-        return env
 
 
 def acquire(preferred: int | None = None) -> DomainLease:

@@ -142,8 +142,7 @@ def _run_single(
 
     from .common import overrides
 
-    os.environ.update(lease.environment())
-    os.environ.pop("ROS_LOCALHOST_ONLY", None)
+    lease.apply(os.environ)
     context = Context()
     rclpy.init(args=[], context=context, domain_id=lease.domain_id, signal_handler_options=SignalHandlerOptions.NO)
     nodes: dict[str, Any] = {}
@@ -221,13 +220,11 @@ def _run_multi(
     scenario: Scenario, specs: list[NodeSpec], bag: str | None, lease: domain.DomainLease, progress: bool
 ) -> RunResult:
     workdir = Path(tempfile.mkdtemp(prefix="spacecraft_sim-run-"))
+    lease.apply(os.environ)  # the children and the runner's own /clock monitor alike
     env = dict(os.environ)
-    env.update(lease.environment())
-    env.pop("ROS_LOCALHOST_ONLY", None)
     env.setdefault("AMENT_PREFIX_PATH", sys.prefix)
     procs: dict[str, subprocess.Popen[bytes]] = {}
     logs: dict[str, Path] = {}
-    os.environ.update(lease.environment())  # the runner's own /clock monitor joins the same way
     monitor = _ClockMonitor(lease.domain_id)
     bar = _progress(scenario.end_ns * 1e-9, progress)
     t0 = time.monotonic()

@@ -94,18 +94,23 @@ def test_a_domain_stays_leased_while_a_child_of_its_run_lives():
     again.release()
 
 
-def test_lease_environment_keeps_fast_dds_off_shared_memory(monkeypatch):
+def test_lease_environment_keeps_fast_dds_off_shared_memory():
     from spacecraft_sim_nodes import domain
 
-    monkeypatch.delenv("FASTDDS_BUILTIN_TRANSPORTS", raising=False)
-    monkeypatch.delenv("FASTRTPS_DEFAULT_PROFILES_FILE", raising=False)
     lease = domain.acquire()
     try:
-        env = lease.environment()
-        assert env["ROS_DOMAIN_ID"] == str(lease.domain_id)
-        assert env["FASTDDS_BUILTIN_TRANSPORTS"] == "UDPv4"
-        monkeypatch.setenv("FASTDDS_BUILTIN_TRANSPORTS", "SHM")  # the user's choice is kept
-        assert "FASTDDS_BUILTIN_TRANSPORTS" not in lease.environment()
+        env = {"ROS_LOCALHOST_ONLY": "1", "PATH": "/bin"}
+        lease.apply(env)
+        assert env == {
+            "ROS_DOMAIN_ID": str(lease.domain_id),
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+            "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4",
+            "PATH": "/bin",
+        }
+        for choice in ({"FASTDDS_BUILTIN_TRANSPORTS": "SHM"}, {"FASTRTPS_DEFAULT_PROFILES_FILE": "/p.xml"}):
+            env = dict(choice)
+            lease.apply(env)  # the user's choice is kept
+            assert env.get("FASTDDS_BUILTIN_TRANSPORTS") == choice.get("FASTDDS_BUILTIN_TRANSPORTS")
     finally:
         lease.release()
 
