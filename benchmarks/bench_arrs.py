@@ -54,18 +54,13 @@ def main() -> int:
             rows.append((f"graph, {layout} layout, recorded", res.steps, res.wall_time))
     # One exchange carrying many integration steps (the ROADMAP's road to 1000x): 1 s exchange,
     # 0.1 s RK4, torques held linear in the inertial frame; accuracy against the 0.1 s run.
-    from spacecraft_sim.analysis.deviations import deviations
-    from spacecraft_sim.constants import ARCSEC
+    from bench_exchange import end_error_arcsec, twin_deviations
 
     long = scenario.with_overrides(step="1 s", integration_step="0.1 s", plant={"torque_hold": "linear_inertial"})
     with tempfile.TemporaryDirectory() as tmp:
         res = run(long, Path(tmp) / "bag", layout="single", progress=False)
     rows.append(("graph, single, 1 s exchange x10 RK4", res.steps, res.wall_time))
-    ref_fine, run_fine = simulate(scenario, sources=[]), simulate(scenario)
-    ref_long, run_long = simulate(long, sources=[]), simulate(long)
-    d_fine = deviations(ref_fine.t, run_fine.q, ref_fine.q)
-    d_long = deviations(ref_long.t, run_long.q, ref_long.q)
-    err = max(abs(float(getattr(d_long, a)[-1] - getattr(d_fine, a)[-1])) for a in ("d_theta", "d_phi", "d_psi"))
+    err = end_error_arcsec(twin_deviations(long)[0], twin_deviations(scenario)[0])
     base = rows[0][2]
     print(f"ARRS, {scenario.duration:g} s simulated, step {scenario.step:g} s, "
           f"{len(scenario.torques)} torque sources")
@@ -73,7 +68,7 @@ def main() -> int:
     for name, steps, wall in rows:
         print(f"{name:<36} {steps:>7} {wall:>8.2f} {steps / wall:>9.0f} {scenario.duration / wall:>9.1f}x "
               f"{base / wall:>7.3f}")
-    print(f"1 s exchange: end deviations within {err / ARCSEC:.3f} arcsec of the 0.1 s exchange "
+    print(f"1 s exchange: end deviations within {err:.3f} arcsec of the 0.1 s exchange "
           f"({len(scenario.torques)} torques, {scenario.duration:g} s)")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak RSS of this process: {peak:.0f} MiB")

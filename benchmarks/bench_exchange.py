@@ -16,13 +16,29 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+AXES = ("d_psi", "d_phi", "d_theta")
+
+
+def twin_deviations(scenario):
+    """Deviations of the scenario from its untorqued twin (plain loop), and the wall time of both runs."""
+    from spacecraft_sim.analysis.deviations import deviations
+    from spacecraft_sim.simulate import simulate
+
+    t0 = time.perf_counter()
+    ref, torqued = simulate(scenario, sources=[]), simulate(scenario)
+    wall = time.perf_counter() - t0
+    return deviations(ref.t, torqued.q, ref.q), wall
+
+
+def end_error_arcsec(dev, reference) -> float:
+    """Largest difference of the end deviations (all three angles), arcsec."""
+    from spacecraft_sim.constants import ARCSEC
+
+    return max(abs(float(getattr(dev, a)[-1] - getattr(reference, a)[-1])) for a in AXES) / ARCSEC
 
 
 def main() -> int:
-    from spacecraft_sim.analysis.deviations import deviations
-    from spacecraft_sim.constants import ARCSEC
     from spacecraft_sim.scenario import load
-    from spacecraft_sim.simulate import simulate
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "arrs.yaml"))
@@ -33,22 +49,14 @@ def main() -> int:
 
     base = load(args.scenario).with_overrides(duration=f"{args.duration} s", step="0.1 s", integration_step="0.1 s")
 
-    def run(scenario):
-        t0 = time.perf_counter()
-        ref, torqued = simulate(scenario, sources=[]), simulate(scenario)
-        wall = time.perf_counter() - t0
-        return deviations(ref.t, torqued.q, ref.q), wall
-
-    fine, fine_wall = run(base)
-    axes = ("d_psi", "d_phi", "d_theta")
+    fine, fine_wall = twin_deviations(base)
     print(f"ARRS, {args.duration:g} s simulated, RK4 at 0.1 s, {len(base.torques)} torque sources, hold {args.hold}")
     print(f"{'exchange s':>10} {'wall s':>8} {'RT factor':>10} {'max end error arcsec':>21}")
     print(f"{0.1:>10g} {fine_wall:>8.2f} {2 * args.duration / fine_wall:>9.0f}x {'(reference)':>21}")
     for step in (float(s) for s in args.steps.split(",") if s):
         scenario = base.with_overrides(step=f"{step} s", plant={"torque_hold": args.hold})
-        dev, wall = run(scenario)
-        err = max(abs(float(getattr(dev, a)[-1] - getattr(fine, a)[-1])) for a in axes)
-        print(f"{step:>10g} {wall:>8.2f} {2 * args.duration / wall:>9.0f}x {err / ARCSEC:>21.3f}")
+        dev, wall = twin_deviations(scenario)
+        print(f"{step:>10g} {wall:>8.2f} {2 * args.duration / wall:>9.0f}x {end_error_arcsec(dev, fine):>21.3f}")
     print("(wall time and RT factor count both runs, torqued and untorqued; the plain loop has no messaging)")
     return 0
 
