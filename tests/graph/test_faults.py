@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import psutil
 import pytest
@@ -29,7 +30,7 @@ def _survivors(children):
     for c in children:
         try:
             if c.is_running() and c.status() != psutil.STATUS_ZOMBIE:
-                wchan = open(f"/proc/{c.pid}/wchan").read()
+                wchan = Path(f"/proc/{c.pid}/wchan").read_text()
                 out.append(f"pid {c.pid} {' '.join(c.cmdline()[-3:])} status {c.status()} wchan {wchan}")
         except (psutil.NoSuchProcess, OSError):
             pass

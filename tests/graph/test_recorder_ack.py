@@ -17,7 +17,7 @@ def test_ack_is_the_stamp_every_lock_stepped_topic_has_reached(tmp_path, monkeyp
     from rclpy.signals import SignalHandlerOptions
     from rosgraph_msgs.msg import Clock
     from spacecraft_sim_nodes import domain
-    from spacecraft_sim_nodes.common import overrides, set_stamp
+    from spacecraft_sim_nodes.common import overrides, set_stamp, stamp_ns
     from spacecraft_sim_nodes.recorder import RecorderNode
 
     lease = domain.acquire()
@@ -35,7 +35,7 @@ def test_ack_is_the_stamp_every_lock_stepped_topic_has_reached(tmp_path, monkeyp
             ],
         }))
         acks = []
-        monkeypatch.setattr(node.progress_pub, "publish", lambda m: acks.append(m.clock.sec * 10**9 + m.clock.nanosec))
+        monkeypatch.setattr(node.progress_pub, "publish", lambda m: acks.append(stamp_ns(m.clock)))
 
         def clock(t):
             m = Clock()
