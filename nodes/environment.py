@@ -16,7 +16,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, MagneticField
 
 from spacecraft_sim.constants import MU_EARTH, SOLAR_CONSTANT
-from spacecraft_sim.environment import EnvironmentConfig, EnvironmentModel
+from spacecraft_sim.environment import ENV_BATCH, EnvironmentBatches, EnvironmentConfig, EnvironmentModel
 from spacecraft_sim.orbit import KeplerElements
 from spacecraft_sim.timescales import parse_epoch
 
@@ -40,7 +40,7 @@ DEFAULTS: dict[str, Any] = {
     "solar_constant": SOLAR_CONSTANT,
     "solar_pressure_override": -1.0,
     "step_ns": 100_000_000,
-    "batch": 1000,
+    "batch": ENV_BATCH,
 }
 
 
@@ -70,8 +70,7 @@ class EnvironmentNode(SimNode):
             )
         )
         self.step_ns = int(p("step_ns"))
-        self.batch = int(p("batch"))
-        self._cache: dict[int, Any] = {}
+        self.batches = EnvironmentBatches(self.model, self.step_ns, int(p("batch")))
         self.pub = {
             topics.ORBIT: self.create_publisher(Odometry, topics.ORBIT, DATA_QOS),
             topics.MAGNETIC_FIELD: self.create_publisher(MagneticField, topics.MAGNETIC_FIELD, DATA_QOS),
@@ -85,15 +84,6 @@ class EnvironmentNode(SimNode):
         self._last = -1
         self.create_subscription(Clock, topics.CLOCK, self.on_clock, DATA_QOS)
 
-    def sample(self, t_ns: int) -> Any:
-        if t_ns not in self._cache:
-            import numpy as np
-
-            times_ns = [t_ns + j * self.step_ns for j in range(self.batch)]
-            s = self.model.sample(np.array(times_ns, dtype=float) * 1e-9)
-            self._cache = {tn: (s, j) for j, tn in enumerate(times_ns)}
-        return self._cache[t_ns]
-
     @staticmethod
     def _stamped(cls: type, t_ns: int) -> Any:
         msg = cls()
@@ -106,22 +96,25 @@ class EnvironmentNode(SimNode):
         if t_ns <= self._last:
             return
         self._last = t_ns
-        s, j = self.sample(t_ns)
+        if t_ns % self.step_ns:
+            self.fail(f"/clock t = {t_ns} ns is not a whole number of steps of {self.step_ns} ns")
+            return
+        s = self.batches.at(t_ns // self.step_ns)
         orbit = self._stamped(Odometry, t_ns)
         orbit.child_frame_id = "eci"
-        set_vec(orbit.pose.pose.position, s.r[j])
+        set_vec(orbit.pose.pose.position, s.r)
         orbit.pose.pose.orientation.w = 1.0
-        set_vec(orbit.twist.twist.linear, s.v[j])
+        set_vec(orbit.twist.twist.linear, s.v)
         field = self._stamped(MagneticField, t_ns)
-        set_vec(field.magnetic_field, s.b_eci[j])
+        set_vec(field.magnetic_field, s.b_eci)
         sun = self._stamped(Vector3Stamped, t_ns)
-        set_vec(sun.vector, s.sun_direction[j])
+        set_vec(sun.vector, s.sun_direction)
         solar = self._stamped(FluidPressure, t_ns)
-        solar.fluid_pressure = float(s.solar_pressure[j])
+        solar.fluid_pressure = float(s.solar_pressure)
         air = self._stamped(Vector3Stamped, t_ns)
-        set_vec(air.vector, s.air_velocity[j])
+        set_vec(air.vector, s.air_velocity)
         dyn = self._stamped(FluidPressure, t_ns)
-        dyn.fluid_pressure = float(s.dynamic_pressure[j])
+        dyn.fluid_pressure = float(s.dynamic_pressure)
         for topic, m in (
             (topics.ORBIT, orbit),
             (topics.MAGNETIC_FIELD, field),

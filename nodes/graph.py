@@ -62,6 +62,8 @@ def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
     out = {t: (ty, end, True) for t, ty in topics.TYPES.items()}
     for source in scenario.torques:
         out[topics.torque(source)] = (topics.TORQUE_TYPE, end, True)
+    if "magnetic_actuator" in scenario.torques:
+        out[topics.APPLIED_DIPOLE] = (topics.APPLIED_DIPOLE_TYPE, end, True)
     if scenario.controller is not None:
         out[topics.DIPOLE_COMMAND] = (topics.DIPOLE_COMMAND_TYPE, end, True)
     for name, cfg in scenario.sensors.items():

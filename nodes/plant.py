@@ -1,9 +1,10 @@
 """Plant node: the rigid body; owns simulated time and publishes ``/clock``.
 
 Lock-step: at step k the plant publishes ``/clock`` and ``/plant/state`` stamped ``t_k``; it then
-waits for every ``/torque/<source>`` stamped ``t_k``, sums them, integrates to ``t_{k+1}`` (RK4,
-``substeps`` integration steps per exchange step, the torque held or extrapolated linearly across
-the interval) and publishes again.  A step's inputs missing for longer than ``input_timeout``
+waits for every ``/torque/<source>`` stamped ``t_k`` (and, with a magnetic actuator, for
+``/actuator/dipole`` and ``/env/magnetic_field`` stamped ``t_k``), steps to ``t_{k+1}`` with the one
+plant step of :class:`spacecraft_sim.plant.Plant` (the exchanged torques summed and held, ``m x B``
+formed at every RK4 stage) and publishes again.  A step's inputs missing for longer than ``input_timeout``
 (wall seconds) stop the run with an error that names the silent node.  At most
 ``RECORDER_WINDOW`` steps run ahead of the recorder, so the recorder cannot fall behind far enough
 to lose a sample.
@@ -20,7 +21,10 @@ from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
-from spacecraft_sim.dynamics import HOLDS, RigidBody, torque_hold
+from sensor_msgs.msg import MagneticField
+
+from spacecraft_sim.dynamics import HOLDS
+from spacecraft_sim.plant import HELD_INPUT_SOURCES, HeldDipole, Plant, exchanged_sources, sum_torques
 
 from . import topics
 from .common import DATA_QOS, RECORDER_WINDOW, SimNode, set_quat, set_stamp, set_vec, stamp_ns, vec
@@ -49,16 +53,16 @@ class PlantNode(SimNode):
     def __init__(self, **kwargs: Any):
         super().__init__("plant", DEFAULTS, **kwargs)
         p = self.param
-        self.body = RigidBody(np.array(p("inertia"), dtype=float).reshape(3, 3))
-        self.x = np.concatenate((np.array(p("q0"), dtype=float), np.array(p("omega0"), dtype=float)))
-        self.x[:4] /= np.linalg.norm(self.x[:4])
         self.step_ns = int(p("step_ns"))
-        self.substeps = int(p("substeps"))
         self.end_ns = int(p("end_ns"))
-        self.sources = sorted(s for s in p("torque_sources") if s)
-        self.hold = p("torque_hold")
-        if self.hold not in HOLDS:
-            raise ValueError(f"parameter torque_hold: {self.hold!r} is not one of {HOLDS}")
+        hold = p("torque_hold")
+        if hold not in HOLDS:
+            raise ValueError(f"parameter torque_hold: {hold!r} is not one of {HOLDS}")
+        self.plant = Plant(np.array(p("inertia"), dtype=float).reshape(3, 3), p("q0"), p("omega0"), self.step_ns,
+                           int(p("substeps")), hold)
+        all_sources = sorted(s for s in p("torque_sources") if s)
+        self.sources = exchanged_sources(all_sources)
+        self.held_inputs = [s for s in all_sources if s in HELD_INPUT_SOURCES]
         self.input_timeout = float(p("input_timeout"))
         self.startup_timeout = float(p("startup_timeout"))
         self.min_clock_subs = int(p("min_clock_subscribers"))
@@ -74,6 +78,11 @@ class PlantNode(SimNode):
             self.torque_subs[source] = self.create_subscription(
                 WrenchStamped, topic, lambda m, s=source: self.on_torque(s, m), DATA_QOS
             )
+        self.dipoles: dict[int, np.ndarray] = {}
+        self.fields: dict[int, np.ndarray] = {}
+        if self.held_inputs:
+            self.dipole_sub = self.create_subscription(Vector3Stamped, topics.APPLIED_DIPOLE, self.on_dipole, DATA_QOS)
+            self.field_sub = self.create_subscription(MagneticField, topics.MAGNETIC_FIELD, self.on_field, DATA_QOS)
         self.recorded_ns = -1
         if self.wait_for_recorder:
             self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
@@ -91,7 +100,6 @@ class PlantNode(SimNode):
         self.started = False
         self.created = time.monotonic()
         self.last_progress = time.monotonic()
-        self.previous_torque: tuple[np.ndarray, np.ndarray] | None = None
         self.wall_start = 0.0
         self.wall_end = 0.0
         self.create_timer(0.05, self.tick)
@@ -107,6 +115,11 @@ class PlantNode(SimNode):
         for source, sub in self.torque_subs.items():
             if sub.get_publisher_count() < 1:
                 missing.append(f"a publisher of {topics.torque(source)} (node torque_{source})")
+        if self.held_inputs:
+            if self.dipole_sub.get_publisher_count() < 1:
+                missing.append(f"a publisher of {topics.APPLIED_DIPOLE} (node torque_magnetic_actuator)")
+            if self.field_sub.get_publisher_count() < 1:
+                missing.append(f"a publisher of {topics.MAGNETIC_FIELD} (node environment)")
         return missing
 
     def tick(self) -> None:
@@ -133,6 +146,8 @@ class PlantNode(SimNode):
     def describe_stall(self, timeout: float) -> str:
         have = self.torques.get(self.t_ns, {})
         silent = [s for s in self.sources if s not in have]
+        if self.held_inputs and self.t_ns not in self.dipoles:
+            silent.append("magnetic_actuator")
         t = self.t_ns * 1e-9
         if self.env_probe and self.env_seen_ns < self.t_ns:
             return (
@@ -164,6 +179,18 @@ class PlantNode(SimNode):
         self.torques.setdefault(t_ns, {})[source] = vec(msg.wrench.torque)
         self.try_advance()
 
+    def on_dipole(self, msg: Vector3Stamped) -> None:
+        t_ns = stamp_ns(msg.header.stamp)
+        if t_ns >= self.t_ns:
+            self.dipoles[t_ns] = vec(msg.vector)
+            self.try_advance()
+
+    def on_field(self, msg: MagneticField) -> None:
+        t_ns = stamp_ns(msg.header.stamp)
+        if t_ns >= self.t_ns:
+            self.fields[t_ns] = vec(msg.magnetic_field)
+            self.try_advance()
+
     def on_progress(self, msg: Clock) -> None:
         self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
         self.try_advance()
@@ -186,17 +213,16 @@ class PlantNode(SimNode):
                 return
             if self.wait_for_recorder and self.recorded_ns < self.t_ns - RECORDER_WINDOW * self.step_ns:
                 return
-            total = np.zeros(3)
-            for s in self.sources:
-                total = total + have[s]
+            held = None
+            if self.held_inputs:
+                if self.t_ns not in self.dipoles or self.t_ns not in self.fields:
+                    return
+                held = HeldDipole(self.dipoles.pop(self.t_ns), self.fields.pop(self.t_ns))
+            total = sum_torques(have, self.sources)
             self.torques.pop(self.t_ns, None)
-            dt = self.step_ns * 1e-9
-            current = (total, self.x[:4].copy())
-            fn = torque_hold(self.hold, self.previous_torque, current, dt)
-            self.previous_torque = current
-            self.x = self.body.propagate(self.x, dt, self.substeps, fn)
-            self.k += 1
-            self.t_ns = self.k * self.step_ns
+            self.plant.advance(total, held)
+            self.k = self.plant.k
+            self.t_ns = self.plant.t_ns
             self.last_progress = time.monotonic()
             self.publish_state()
 
@@ -208,8 +234,8 @@ class PlantNode(SimNode):
         set_stamp(state.header.stamp, self.t_ns)
         state.header.frame_id = "eci"
         state.child_frame_id = "body"
-        set_quat(state.pose.pose.orientation, self.x[:4])
-        set_vec(state.twist.twist.angular, self.x[4:])
+        set_quat(state.pose.pose.orientation, self.plant.q)
+        set_vec(state.twist.twist.angular, self.plant.omega)
         self.send(self.state_pub, state)
 
 

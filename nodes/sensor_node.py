@@ -16,7 +16,7 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, MagneticField, PointCloud2, PointField
 
-from spacecraft_sim.sensors.registry import build_sensor
+from spacecraft_sim.sensors.registry import build_sensor, published_vector
 
 from . import topics
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
@@ -96,23 +96,18 @@ class SensorNode(SimNode):
             msg.header.frame_id = "body"
             msg.orientation_covariance[0] = -1.0  # no orientation (REP 145)
             msg.linear_acceleration_covariance[0] = -1.0  # no acceleration
-            set_vec(msg.angular_velocity, reading.vector)
+            set_vec(msg.angular_velocity, published_vector(self.model, reading))
             var = self.noise_std**2
             msg.angular_velocity_covariance = [var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, var]
         elif self.sensor == "magnetometer":
             msg = MagneticField()
             msg.header.frame_id = "body"
-            set_vec(msg.magnetic_field, reading.vector)
+            set_vec(msg.magnetic_field, published_vector(self.model, reading))
             var = self.noise_std**2
             msg.magnetic_field_covariance = [var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, var]
         else:
             msg = Vector3Stamped()
-            if self.model.kind == "angles":
-                msg.header.frame_id = "lvlh"
-                a = reading.angles if reading.valid else (float("nan"), float("nan"))
-                set_vec(msg.vector, (a[0], a[1], 0.0))
-            else:
-                msg.header.frame_id = "body"
-                set_vec(msg.vector, reading.vector if reading.valid else (0.0, 0.0, 0.0))
+            msg.header.frame_id = "lvlh" if self.model.kind == "angles" else "body"
+            set_vec(msg.vector, published_vector(self.model, reading))
         set_stamp(msg.header.stamp, t_ns)
         return msg

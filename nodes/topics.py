@@ -11,6 +11,8 @@ DYNAMIC_PRESSURE = "/env/dynamic_pressure"
 RECORDER_PROGRESS = "/recorder/progress"
 DIPOLE_COMMAND = "/control/dipole"
 DIPOLE_COMMAND_TYPE = "geometry_msgs/msg/Vector3Stamped"
+APPLIED_DIPOLE = "/actuator/dipole"
+APPLIED_DIPOLE_TYPE = "geometry_msgs/msg/Vector3Stamped"
 
 
 def torque(source: str) -> str:

@@ -1,7 +1,9 @@
-"""Magnetic actuator node: the commanded dipole becomes a torque m x B, saturated per axis.
+"""Magnetic actuator node: the commanded dipole, saturated per axis, is held in the body over a step.
 
-A torque source like the others (``/torque/magnetic_actuator``), with one more input: the command
-on ``/control/dipole``.  Latency rule (``msgs_doc/topics/control_dipole.md``): the torque
+It publishes the applied dipole on ``/actuator/dipole`` (the held input the plant forms ``m x B``
+with at every RK4 stage, :mod:`spacecraft_sim.plant`) and, like the other torque sources, its
+torque at the step's start on ``/torque/magnetic_actuator`` (for the record).  One more input than
+the others: the command on ``/control/dipole``.  Latency rule (``msgs_doc/topics/control_dipole.md``): the torque
 published for ``t_k`` uses the command stamped ``t_{k-1-latency_steps}`` (zero before the first),
 and the node waits for that command -- so an external controller's delay in wall time never
 changes the recorded values.
@@ -16,7 +18,9 @@ import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 
 from . import topics
-from .common import DATA_QOS, stamp_ns, vec
+from spacecraft_sim.torques import actuator_from_params
+
+from .common import DATA_QOS, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 from .torque_node import TorqueNode
 
@@ -33,6 +37,8 @@ class MagneticActuatorNode(TorqueNode):
         self.declare_parameter("step_ns", EXTRA["step_ns"])
         self.step_ns = int(self.get_parameter("step_ns").value)
         self.lag_ns = (1 + int(self.param("latency_steps"))) * self.step_ns
+        self.actuator = actuator_from_params({k: self.param(k) for k in DEFAULTS})
+        self.dipole_pub = self.create_publisher(Vector3Stamped, topics.APPLIED_DIPOLE, DATA_QOS)
         self.commands: dict[int, np.ndarray] = {}
         self.held: list[tuple[int, dict[str, Any]]] = []
         self.create_subscription(Vector3Stamped, topics.DIPOLE_COMMAND, self.on_command, DATA_QOS)
@@ -53,7 +59,13 @@ class MagneticActuatorNode(TorqueNode):
             if t_cmd >= 0 and t_cmd not in self.commands:
                 return  # wait for the command in effect
             self.held.pop(0)
-            dipole = self.commands.pop(t_cmd, np.zeros(3)) if t_cmd >= 0 else np.zeros(3)
+            command = self.commands.pop(t_cmd, np.zeros(3)) if t_cmd >= 0 else np.zeros(3)
+            dipole = self.actuator.saturate(command)
+            applied = Vector3Stamped()
+            set_stamp(applied.header.stamp, t_ns)
+            applied.header.frame_id = "body"
+            set_vec(applied.vector, dipole)
+            self.send(self.dipole_pub, applied)
             self.publish_torque(t_ns, msgs, dipole=dipole)
 
 

@@ -101,6 +101,20 @@ def rotate_inverse(q: ArrayLike, v: ArrayLike) -> Array:
     return dcm(q).T @ np.asarray(v, dtype=float)
 
 
+def rotate_inverse_many(q: ArrayLike, v: ArrayLike) -> Array:
+    """Row-wise :func:`rotate_inverse`: ``(N, 4)`` quaternions, ``(N, 3)`` inertial vectors ->
+    ``(N, 3)`` body vectors (``C(q_n)^T v_n``; ``q_n`` taken as unit)."""
+    q = np.asarray(q, dtype=float)
+    v = np.asarray(v, dtype=float)
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    vx, vy, vz = v[:, 0], v[:, 1], v[:, 2]
+    out = np.empty((q.shape[0], 3))
+    out[:, 0] = (1 - 2 * (y * y + z * z)) * vx + 2 * (x * y + w * z) * vy + 2 * (x * z - w * y) * vz
+    out[:, 1] = 2 * (x * y - w * z) * vx + (1 - 2 * (x * x + z * z)) * vy + 2 * (y * z + w * x) * vz
+    out[:, 2] = 2 * (x * z + w * y) * vx + 2 * (y * z - w * x) * vy + (1 - 2 * (x * x + y * y)) * vz
+    return out
+
+
 def derivative(q: ArrayLike, omega_body: ArrayLike) -> Array:
     """``q_dot = 0.5 q (x) [0, omega]`` for the body rate ``omega`` (seed 000, Appendix)."""
     w, x, y, z = np.asarray(q, dtype=float)

@@ -1,27 +1,31 @@
 """The same physics as the node graph, in one plain loop without messaging.
 
-It calls the very functions the nodes call (environment batches of the same size and alignment,
-:func:`spacecraft_sim.torques.build_source`, :class:`~spacecraft_sim.dynamics.RigidBody` with the
-same torque hold), so its trajectory equals the recorded one to the bit.  It is the benchmark's
-"no messaging" reference and a quick way to run campaigns.
+It calls the very functions the nodes call -- the environment in the same batches
+(:class:`~spacecraft_sim.environment.EnvironmentBatches`), :func:`spacecraft_sim.torques.build_source`,
+the sensors of :func:`spacecraft_sim.sensors.registry.build_sensor`, the scenario's controller
+(:func:`spacecraft_sim.control.from_scenario.build_controller`) and the one plant step
+(:class:`spacecraft_sim.plant.Plant`) -- so its trajectory equals the recorded one to the bit, in
+open and in closed loop.  It is the benchmark's "no messaging" reference and a quick way to run
+campaigns.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dynamics import RigidBody, torque_hold
-from .environment import EnvironmentConfig, EnvironmentModel
+from .environment import EnvironmentBatches, EnvironmentConfig, EnvironmentModel
 from .initial import initial_state, orbit_elements
+from .plant import HeldDipole, Plant, exchanged_sources, sum_torques
 from .scenario import Scenario
+from .sensors.registry import build_sensor, published_vector, sensor_params
 from .timescales import parse_epoch
-from .torques import build_source, source_params
+from .torques import actuator_from_params, build_source, source_params
 
-ENV_BATCH = 1000
-"""Steps per environment batch -- the environment node uses the same (bitwise-equal results)."""
+CONTROL_SENSORS = ("magnetometer", "gyro", "spinner_horizon")
+"""What the built-in controller reads (``nodes/controller.py``)."""
 
 
 @dataclass
@@ -29,7 +33,13 @@ class Trajectory:
     t: np.ndarray  # (N+1,) s
     q: np.ndarray  # (N+1, 4) attitude, body -> eci
     omega: np.ndarray  # (N+1, 3) rad/s, body
-    torques: dict[str, np.ndarray]  # source -> (N+1, 3) N m, body
+    torques: dict[str, np.ndarray]  # source -> (N+1, 3) N m, body, at t_k
+    commands: np.ndarray | None = None
+    """Closed loop: the controller's ``/control/dipole`` at each step, (N+1, 3) A m^2."""
+    dipoles: np.ndarray | None = None
+    """With the magnetic actuator: the dipole applied over ``[t_k, t_{k+1})``, (N+1, 3) A m^2."""
+    sensors: dict[str, dict[int, tuple[float, float, float]]] = field(default_factory=dict)
+    """Vector-like sensors: step -> the published x, y, z."""
 
 
 def environment_model(scenario: Scenario) -> EnvironmentModel:
@@ -49,39 +59,145 @@ def environment_model(scenario: Scenario) -> EnvironmentModel:
     )
 
 
-def simulate(scenario: Scenario, sources: Iterable[str] | None = None) -> Trajectory:
-    """Integrate ``scenario`` with its torque sources (or the named subset) and return every step."""
+def simulate(scenario: Scenario, sources: Iterable[str] | None = None, controller: str | None = None) -> Trajectory:
+    """Integrate ``scenario`` with its torque sources (or the named subset) and return every step.
+
+    With a magnetic actuator and a built-in controller (``controller.type`` kalman or simple, or
+    ``controller`` to override it) the loop is closed as in the graph: the sensors sample the state
+    of ``t_k``, the controller commands, and the torque of ``t_k`` uses the command stamped
+    ``t_{k-1-latency}`` (``msgs_doc/topics/control_dipole.md``).  An external controller cannot
+    run here (``ValueError``).
+    """
     names = sorted(scenario.torques if sources is None else sources)
-    models = [build_source(n, source_params(n, scenario)) for n in names]
-    model = environment_model(scenario)
-    body = RigidBody(scenario.spacecraft["inertia"])
+    models = {n: build_source(n, source_params(n, scenario)) for n in names}
+    exchanged = exchanged_sources(names)
     q0, omega0 = initial_state(scenario)
-    x = np.concatenate((q0, omega0))
-    n_steps, step_ns = scenario.steps, scenario.step_ns
-    dt = step_ns * 1e-9
-    hold = scenario.plant["torque_hold"]
+    plant = Plant(scenario.spacecraft["inertia"], q0, omega0, scenario.step_ns, scenario.integration_substeps,
+                  scenario.plant["torque_hold"])
+    envs = EnvironmentBatches(environment_model(scenario), scenario.step_ns)
+    n_steps = scenario.steps
+
+    actuator = None
+    lag = 0
+    if "magnetic_actuator" in names:
+        params = source_params("magnetic_actuator", scenario)
+        actuator = actuator_from_params(params)
+        lag = 1 + actuator.latency_steps
+    kind = controller or (scenario.controller or {}).get("type")
+    closed = actuator is not None and kind is not None
+    if closed and kind == "external":
+        raise ValueError("the plain loop runs built-in controllers only (kalman, simple); not 'external'")
+    sensor_names = sorted(scenario.sensors)
+    sensors = {s: build_sensor(s, sensor_params(s, scenario), scenario.seed, scenario.step) for s in sensor_names}
+    previous: dict[str, tuple[float, np.ndarray] | None] = {s: None for s in sensor_names}
+    ctrl = None
+    if closed:
+        from .control.from_scenario import build_controller
+
+        missing = [s for s in CONTROL_SENSORS if s not in sensors]
+        if missing:
+            raise ValueError(f"the controller needs the sensors {', '.join(missing)}")
+        ctrl = build_controller(scenario, kind)
+
     qs = np.empty((n_steps + 1, 4))
     ws = np.empty((n_steps + 1, 3))
     taus = {n: np.empty((n_steps + 1, 3)) for n in names}
-    previous = None
-    batch = None
+    commands = np.zeros((n_steps + 1, 3)) if closed else None
+    dipoles = np.zeros((n_steps + 1, 3)) if actuator is not None else None
+    readings: dict[str, dict[int, tuple[float, float, float]]] = {s: {} for s in sensor_names}
     for k in range(n_steps + 1):
-        j = k % ENV_BATCH
-        if j == 0:
-            times_ns = [(k + i) * step_ns for i in range(ENV_BATCH)]
-            batch = model.sample(np.array(times_ns, dtype=float) * 1e-9)
-        env = batch.at(j)  # type: ignore[union-attr]
+        env = envs.at(k)
+        x = plant.x
         qs[k], ws[k] = x[:4], x[4:]
-        total = np.zeros(3)
-        for name, m in zip(names, models):
-            tau = m.torque(x[:4], x[4:], env)
-            taus[name][k] = tau
-            total = total + tau
+        t = k * scenario.step_ns * 1e-9
+        for s, model in sensors.items():
+            if k % model.every:
+                continue
+            reading = model.read(t, x[:4], x[4:], env, previous[s])
+            previous[s] = (t, x[:4].copy())
+            values = published_vector(model, reading)
+            if values is not None:
+                readings[s][k] = values
+        if ctrl is not None and commands is not None:
+            h = readings["spinner_horizon"].get(k) if k % sensors["spinner_horizon"].every == 0 else None
+            meas = {
+                "roll": h[0] if h is not None else None,
+                "b_body": np.array(readings["magnetometer"][k]),
+                "omega_body": np.array(readings["gyro"][k]),
+            }
+            commands[k] = ctrl.step(t, meas)
+        held = None
+        if actuator is not None and dipoles is not None:
+            cmd = commands[k - lag] if commands is not None and k - lag >= 0 else np.zeros(3)
+            dipoles[k] = actuator.saturate(cmd)
+            env.dipole = dipoles[k]  # type: ignore[attr-defined]
+            held = HeldDipole(dipoles[k], np.asarray(env.b_eci))
+        for name in names:
+            taus[name][k] = models[name].torque(x[:4], x[4:], env)
         if k == n_steps:
             break
-        current = (total, x[:4].copy())
-        fn = torque_hold(hold, previous, current, dt)
-        previous = current
-        x = body.propagate(x, dt, scenario.integration_substeps, fn)
-    t = np.arange(n_steps + 1) * dt
-    return Trajectory(t, qs, ws, taus)
+        plant.advance(sum_torques({n: taus[n][k] for n in exchanged}, exchanged), held)
+    t = np.arange(n_steps + 1) * (scenario.step_ns * 1e-9)
+    return Trajectory(t, qs, ws, taus, commands, dipoles, readings)
+
+
+@dataclass
+class WindowedTrajectory(Trajectory):
+    passes: int = 0
+    """Source evaluations summed over the windows (one per window and pass)."""
+    windows: int = 0
+
+
+def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] | None = None,
+                      tolerance: float = 1e-12) -> WindowedTrajectory:
+    """The windowed exchange (:mod:`spacecraft_sim.window`) in one plain loop: windows of ``window``
+    seconds (a whole number of integration steps), every torque at every RK4 stage, recorded at every
+    integration step.  Open loop only (a controller bounds the window by its step: not yet here)."""
+    from .environment import HalfStepEnvironment
+    from .window import WindowedPlant
+
+    names = sorted(scenario.torques if sources is None else sources)
+    if "magnetic_actuator" in names:
+        raise ValueError("the windowed plain loop runs open-loop scenarios only (no magnetic_actuator)")
+    models = [build_source(n, source_params(n, scenario)) for n in names]
+    h_ns = scenario.step_ns // scenario.integration_substeps
+    m = round(window * 1e9 / h_ns)
+    if m < 1 or abs(m * h_ns - window * 1e9) > 1.0:
+        raise ValueError(f"window {window} s is not a whole number of integration steps of {h_ns * 1e-9:g} s")
+    n_steps = scenario.steps * scenario.integration_substeps
+    q0, omega0 = initial_state(scenario)
+    plant = WindowedPlant(scenario.spacecraft["inertia"], q0, omega0, h_ns, m, tolerance)
+    envs = HalfStepEnvironment(environment_model(scenario), h_ns)
+
+    qs = np.empty((n_steps + 1, 4))
+    ws = np.empty((n_steps + 1, 3))
+    taus = {n: np.zeros((n_steps + 1, 3)) for n in names}
+    qs[0], ws[0] = plant.x[:4], plant.x[4:]
+    passes = windows = 0
+    while plant.steps_done < n_steps:
+        first = plant.steps_done
+        steps = min(m, n_steps - first)
+        last: dict[str, np.ndarray] = {}
+
+        def evaluate(grid: np.ndarray, states: np.ndarray) -> np.ndarray:
+            env = envs.take(2 * first + grid)
+            total = np.zeros((len(grid), 3))
+            for name, model in zip(names, models):
+                last[name] = model.batch(states[:, :4], states[:, 4:], env)
+                total = total + last[name]
+            return total
+
+        res = plant.window(evaluate, steps)
+        passes += res.passes
+        windows += 1
+        qs[first + 1:first + steps + 1] = res.states[1:, :4]
+        ws[first + 1:first + steps + 1] = res.states[1:, 4:]
+        for name in names:
+            taus[name][first:first + steps] = last[name].reshape(steps, 4, 3)[:, 0]
+    if names:  # the torques at the final state (what a node would publish for t_N)
+        env = envs.take(np.array([2 * n_steps]))
+        x = plant.x[None, :]
+        for name, model in zip(names, models):
+            taus[name][n_steps] = model.batch(x[:, :4], x[:, 4:], env)[0]
+    t = np.arange(n_steps + 1) * (h_ns * 1e-9)
+    return WindowedTrajectory(t, qs, ws, taus, passes=passes, windows=windows)

@@ -12,9 +12,10 @@ Per control step ``k`` (``t_k = k * step``):
 3. the command enters the latency FIFO (:func:`~spacecraft_sim.torques.magnetic_actuator.command_queue`)
    and the dipole popped from it is held in the body over ``[t_k, t_{k+1})`` -- a command
    computed from measurements stamped ``t_k`` acts over ``[t_{k+1+L}, t_{k+2+L})``;
-4. the plant integrates ``substeps`` RK4 steps with the torque ``m x B_body(t, q)`` (the field
-   interpolated linearly in eci between ``t_k`` and ``t_{k+1}``, rotated into the body with each
-   stage's attitude) plus, optionally, the gravity-gradient torque.
+4. the one plant step (:class:`spacecraft_sim.plant.Plant`, the same as the graph's and the plain
+   loop's) integrates ``substeps`` RK4 steps: ``m x B_body`` formed at every stage (the dipole held
+   in the body, the field extrapolated in eci) plus, optionally, the gravity-gradient torque of
+   ``t_k`` held linearly.
 
 Recorded: spin-axis angle to the orbit normal (the body spin axis, so nutation shows), spin rate,
 applied dipole, mode, true and estimated yaw/roll, and the dipole "energy"
@@ -34,11 +35,12 @@ from numpy.typing import NDArray
 
 from .. import quaternion as quat
 from ..constants import MU_EARTH
-from ..dynamics import RigidBody
-from ..environment import EnvironmentConfig, EnvironmentModel
+from ..environment import EnvironmentBatches, EnvironmentConfig, EnvironmentModel
 from ..initial import spinner_initial_state
 from ..orbit import KeplerElements, elements_to_state
+from ..plant import HeldDipole, Plant
 from ..sensors import Magnetometer, SpinnerHorizonSensor
+from ..torques.gravity_gradient import gravity_gradient_torque
 from ..torques.magnetic_actuator import MagneticActuator, command_queue
 from ._vec import cross
 from .magnetic_controller import (
@@ -54,7 +56,6 @@ __all__ = [
     "ClosedLoopResult",
     "load_config",
     "make_controller",
-    "plant_derivative",
     "reference_field_fn",
     "run_closed_loop",
 ]
@@ -166,30 +167,6 @@ def make_controller(config: ClosedLoopConfig, kind: str = "kalman", step: float 
     return cls(params, config.elements, reference_field_fn(config), mu=config.mu, t0=0.0)
 
 
-def plant_derivative(
-    x: Array, m: Array, b_eci: Array, r_eci: Array, inertia: Array, inv_inertia: Array, mu: float, gg: bool
-) -> Array:
-    """``d[q, w]/dt`` under the dipole ``m`` (body) in the field ``b_eci`` plus gravity gradient.
-
-    The same equations as :meth:`spacecraft_sim.dynamics.RigidBody.derivative` with
-    :func:`~spacecraft_sim.torques.magnetic_actuator.magnetic_torque` and
-    :func:`~spacecraft_sim.torques.gravity_gradient.gravity_gradient_torque` (seed 000, Eq. 9),
-    written with the fast 3-vector cross product (the tests check the agreement).
-    """
-    c = quat.dcm(x[:4])
-    w = x[4:]
-    torque = cross(m, c.T @ b_eci)
-    if gg:
-        rb = c.T @ r_eci
-        rn = math.sqrt(float(rb @ rb))
-        rh = rb / rn
-        torque = torque + (3.0 * mu / rn**3) * cross(rh, inertia @ rh)
-    out = np.empty(7)
-    out[:4] = quat.derivative(x[:4], w)
-    out[4:] = inv_inertia @ (torque - cross(w, inertia @ w))
-    return out
-
-
 def _orbit_axes(r: Array, v: Array) -> Array:
     x = r / np.linalg.norm(r)
     z = cross(r, v)
@@ -202,16 +179,13 @@ def run_closed_loop(
     controller: Any,
     duration: float,
     step: float,
-    *,
-    chunk: int = 4096,
 ) -> ClosedLoopResult:
     """Run ``controller`` in the loop for ``duration`` s with control step ``step`` (module doc)."""
     import time as _time
 
     wall0 = _time.perf_counter()
     n = math.floor(duration / step + 1e-9)
-    body = RigidBody(np.asarray(config.inertia, dtype=float))
-    inertia = body.inertia
+    inertia = np.asarray(config.inertia, dtype=float)
     s_body = np.asarray(config.spin_axis_body, dtype=float)
     env = EnvironmentModel(
         EnvironmentConfig(
@@ -239,7 +213,9 @@ def run_closed_loop(
 
     r0, v0 = elements_to_state(config.elements, config.mu)
     q0, w0 = spinner_initial_state(r0, v0, inertia, config.initial)
-    x = np.concatenate((q0, w0))
+    step_ns = round(step * 1e9)
+    plant = Plant(inertia, q0, w0, step_ns, config.substeps, "linear")
+    envs = EnvironmentBatches(env, step_ns)
     normal = cross(r0, v0)
     normal /= np.linalg.norm(normal)
 
@@ -253,22 +229,10 @@ def run_closed_loop(
     yaw_true = np.empty(n)
     yaw_est = np.full(n, np.nan)
     mu = config.mu
-    h = step / config.substeps
-    gg = config.gravity_gradient
-
-    inv_inertia = np.linalg.inv(inertia)
-
-    def deriv(xs: Array, m: Array, b_eci: Array, r_eci: Array) -> Array:
-        return plant_derivative(xs, m, b_eci, r_eci, inertia, inv_inertia, mu, gg)
-
-    samp = None
-    base = 0
     for k in range(n):
-        if samp is None or k + 1 >= base + len(samp.t):
-            base = k
-            samp = env.sample(step * np.arange(k, min(n, k + chunk) + 1))
-        j = k - base
-        r, v, b_eci = samp.r[j], samp.v[j], samp.b_eci[j]
+        e = envs.at(k)
+        r, v, b_eci = e.r, e.v, e.b_eci
+        x = plant.x
         q, w = x[:4], x[4:]
         c_bi = quat.dcm(q)
         s_eci = c_bi @ s_body
@@ -297,21 +261,8 @@ def run_closed_loop(
         kf = getattr(controller, "kf", None)
         if kf is not None:
             yaw_est[k] = kf.yaw
-
-        # plant over [t_k, t_{k+1}): RK4 substeps, field and position linear in time
-        b1, r1 = samp.b_eci[j + 1], samp.r[j + 1]
-        for i in range(config.substeps):
-            a0 = i / config.substeps
-            am = (i + 0.5) / config.substeps
-            a1 = (i + 1) / config.substeps
-            be0, bem, be1 = (b_eci + a * (b1 - b_eci) for a in (a0, am, a1))
-            re0, rem, re1 = (r + a * (r1 - r) for a in (a0, am, a1))
-            k1 = deriv(x, m, be0, re0)
-            k2 = deriv(x + 0.5 * h * k1, m, bem, rem)
-            k3 = deriv(x + 0.5 * h * k2, m, bem, rem)
-            k4 = deriv(x + h * k3, m, be1, re1)
-            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            x[:4] /= np.linalg.norm(x[:4])
+        gg = gravity_gradient_torque(mu, quat.rotate_inverse(q, r), inertia) if config.gravity_gradient else np.zeros(3)
+        plant.advance(gg, HeldDipole(m, np.asarray(b_eci)))
 
     mag_m = np.linalg.norm(dip, axis=1)
     return ClosedLoopResult(

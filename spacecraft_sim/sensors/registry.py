@@ -44,6 +44,19 @@ class SensorSource:
     read: Callable[[float, np.ndarray, np.ndarray, Any, tuple[float, np.ndarray] | None], Reading]
 
 
+def published_vector(source: SensorSource, reading: Reading) -> tuple[float, float, float] | None:
+    """The ``x, y, z`` a vector-like sensor's message carries (``msgs_doc/topics/sensors.md``):
+    the vector (zeros when invalid), or for horizon sensors the two angles and 0 (NaN when invalid);
+    None for transit sensors (their message is a point cloud)."""
+    if source.kind == "transits":
+        return None
+    if source.kind == "angles":
+        a = reading.angles if reading.valid and reading.angles is not None else (float("nan"), float("nan"))
+        return (float(a[0]), float(a[1]), 0.0)
+    v = reading.vector if reading.valid and reading.vector is not None else (0.0, 0.0, 0.0)
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
 def sensor_rng(seed: int, name: str) -> np.random.Generator:
     return np.random.default_rng([int(seed), zlib.crc32(name.encode())])
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -24,12 +25,35 @@ from .residual_magnetic import residual_magnetic_torque
 ENV_FIELDS = ("r", "v", "b_eci", "sun_direction", "solar_pressure", "air_velocity", "dynamic_pressure")
 
 
+BatchFn = Callable[[np.ndarray, np.ndarray, Any], np.ndarray]
+"""``batch(q (N, 4), omega (N, 3), env)`` -> ``(N, 3)``: the torque at ``N`` (time, state) points at
+once; ``env`` has the fields of ``needs`` as ``(N,)`` or ``(N, 3)`` arrays (an
+:class:`~spacecraft_sim.environment.EnvironmentSample` of ``N`` times, or the like)."""
+
+
 @dataclass(frozen=True)
 class TorqueSource:
     name: str
     needs: tuple[str, ...]
     """Environment fields the model reads (a subset of ``ENV_FIELDS``)."""
     torque: Callable[[np.ndarray, np.ndarray, Any], np.ndarray]
+    vectorized: BatchFn | None = None
+    """The same model over many points with numpy (None: :meth:`batch` loops over :attr:`torque`)."""
+
+    def batch(self, q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        """The torque at ``N`` points (:data:`BatchFn`)."""
+        if self.vectorized is not None:
+            return self.vectorized(q, omega, env)
+        out = np.empty((len(q), 3))
+        for i in range(len(q)):
+            one = SimpleNamespace(**{f: _row(getattr(env, f), i) for f in self.needs + ("dipole",) if hasattr(env, f)})
+            out[i] = self.torque(q[i], omega[i], one)
+        return out
+
+
+def _row(values: Any, i: int) -> Any:
+    item = np.asarray(values)[i]
+    return float(item) if np.ndim(item) == 0 else item
 
 
 def _residual_magnetic(p: dict[str, Any]) -> TorqueSource:
@@ -41,7 +65,12 @@ def _residual_magnetic(p: dict[str, Any]) -> TorqueSource:
         # Sunlit when the solar pressure is positive: the moment is the sunlit one, else + dark_change.
         return residual_magnetic_torque(moment if env.solar_pressure > 0.0 else dark, b_body)
 
-    return TorqueSource("residual_magnetic", ("b_eci", "solar_pressure"), torque)
+    def batch(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        b_body = quat.rotate_inverse_many(q, env.b_eci)
+        m = np.where((np.asarray(env.solar_pressure) > 0.0)[:, None], moment, dark)
+        return residual_magnetic_torque(m, b_body)
+
+    return TorqueSource("residual_magnetic", ("b_eci", "solar_pressure"), torque, batch)
 
 
 def _eddy_current(p: dict[str, Any]) -> TorqueSource:
@@ -52,15 +81,21 @@ def _eddy_current(p: dict[str, Any]) -> TorqueSource:
         def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
             return eddy_sphere_torque(k, omega, quat.rotate_inverse(q, env.b_eci))
 
+        def batch(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+            return eddy_sphere_torque(k, omega, quat.rotate_inverse_many(q, env.b_eci))
+
     elif model == "three_coefficient":
         coeffs = np.asarray(p["p"], dtype=float)
 
         def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
             return eddy_three_coefficient_torque(coeffs, omega, quat.rotate_inverse(q, env.b_eci))
 
+        def batch(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+            return eddy_three_coefficient_torque(coeffs, omega, quat.rotate_inverse_many(q, env.b_eci))
+
     else:
         raise ValueError(f"eddy_current model must be sphere or three_coefficient, got {model!r}")
-    return TorqueSource("eddy_current", ("b_eci",), torque)
+    return TorqueSource("eddy_current", ("b_eci",), torque, batch)
 
 
 def _gravity_gradient(p: dict[str, Any]) -> TorqueSource:
@@ -70,7 +105,10 @@ def _gravity_gradient(p: dict[str, Any]) -> TorqueSource:
     def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
         return gravity_gradient_torque(mu, quat.rotate_inverse(q, env.r), inertia)
 
-    return TorqueSource("gravity_gradient", ("r",), torque)
+    def batch(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        return gravity_gradient_torque(mu, quat.rotate_inverse_many(q, env.r), inertia)
+
+    return TorqueSource("gravity_gradient", ("r",), torque, batch)
 
 
 def surface_model(p: dict[str, Any]) -> Any:
@@ -124,17 +162,28 @@ def _aerodynamic(p: dict[str, Any]) -> TorqueSource:
     return TorqueSource("aerodynamic", ("air_velocity", "dynamic_pressure"), torque)
 
 
-def _magnetic_actuator(p: dict[str, Any]) -> TorqueSource:
-    from .magnetic_actuator import MagneticActuator, magnetic_torque
+def actuator_from_params(p: dict[str, Any]) -> Any:
+    """The :class:`~spacecraft_sim.torques.magnetic_actuator.MagneticActuator` of the source's parameters."""
+    from .magnetic_actuator import MagneticActuator
 
-    actuator = MagneticActuator(max_dipole=float(p["max_dipole"]), latency_steps=int(p.get("latency_steps", 0)))
+    return MagneticActuator(max_dipole=float(p["max_dipole"]), latency_steps=int(p.get("latency_steps", 0)))
+
+
+def _magnetic_actuator(p: dict[str, Any]) -> TorqueSource:
+    from .magnetic_actuator import magnetic_torque
+
+    actuator_from_params(p)  # the parameters are checked here too
 
     def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
-        # env.dipole: the command in effect at this step (body, A m^2), chosen by the caller
-        # by the latency rule of msgs_doc/topics/control_dipole.md.
-        return magnetic_torque(actuator.saturate(env.dipole), quat.rotate_inverse(q, env.b_eci))
+        # env.dipole: the applied (saturated) dipole in effect at this step (body, A m^2), chosen by
+        # the caller by the latency rule of msgs_doc/topics/control_dipole.md.  The plant forms the
+        # same m x B at every RK4 stage (spacecraft_sim.plant); this is its value at t_k.
+        return magnetic_torque(env.dipole, quat.rotate_inverse(q, env.b_eci))
 
-    return TorqueSource("magnetic_actuator", ("b_eci",), torque)
+    def batch(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        return magnetic_torque(env.dipole, quat.rotate_inverse_many(q, env.b_eci))
+
+    return TorqueSource("magnetic_actuator", ("b_eci",), torque, batch)
 
 
 BUILDERS: dict[str, Callable[[dict[str, Any]], TorqueSource]] = {

@@ -12,6 +12,8 @@ import pytest
 import yaml
 
 from spacecraft_sim import quaternion as quat
+from spacecraft_sim import scenario as sc
+from spacecraft_sim.simulate import simulate
 
 from .conftest import ROOT, cli, read_bag
 
@@ -31,9 +33,14 @@ def _spin_rates(bag):
     return np.array([m.twist.twist.angular.y for _, m in read_bag(bag)["/plant/state"]])
 
 
+def _vectors(msgs, field):
+    return np.array([[getattr(getattr(m, field), a) for a in "xyz"] for _, m in msgs])
+
+
 @pytest.mark.ros
 def test_our_controller_spins_the_craft_up_by_the_torque_available(tmp_path):
-    """SPIN mode (10 % low): the spin rate rises, at most by the dipole limit's torque |m||B|/I_a."""
+    """SPIN mode (10 % low): the spin rate rises, at most by the dipole limit's torque |m||B|/I_a;
+    and the closed-loop graph is the closed-loop plain loop, to the bit (one plant step)."""
     path = _scenario(tmp_path, "1200 s")
     bag = tmp_path / "bag"
     res = cli("run", str(path), "--bag", str(bag), "--no-progress")
@@ -47,6 +54,17 @@ def test_our_controller_spins_the_craft_up_by_the_torque_available(tmp_path):
     gain = w[-1] - w[0]
     bound = np.sum(np.sqrt(3) * 10.0 * np.linalg.norm(field, axis=1)) * 0.5 / 8.0  # int |m||B| dt / I_a
     assert 0.05 * bound < gain <= bound
+
+    ref = simulate(sc.load(path))
+    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                   m.pose.pose.orientation.z] for _, m in data["/plant/state"]])
+    assert np.array_equal(q, ref.q)
+    assert np.array_equal(w, ref.omega[:, 1])
+    assert np.array_equal(dipole, ref.commands)
+    assert np.array_equal(_vectors(data["/actuator/dipole"], "vector"), ref.dipoles)
+    for source in ("magnetic_actuator", "gravity_gradient"):
+        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data[f"/torque/{source}"]])
+        assert np.array_equal(tau, ref.torques[source]), source
 
 
 @pytest.mark.ros

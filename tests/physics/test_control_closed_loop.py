@@ -23,12 +23,9 @@ from spacecraft_sim.control.closed_loop import (
     ClosedLoopResult,
     load_config,
     make_controller,
-    plant_derivative,
     run_closed_loop,
 )
 from spacecraft_sim.control.magnetic_controller import MODE_COMBINED, MODE_POINT, MODE_SPIN, ModeLogic
-from spacecraft_sim.dynamics import RigidBody
-from spacecraft_sim.torques.gravity_gradient import gravity_gradient_torque
 from spacecraft_sim.torques.magnetic_actuator import magnetic_torque
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "spinner_magnetic_control.yaml"
@@ -98,26 +95,6 @@ def test_dipole_within_limits(runs):
     cfg, _d, _s = _case()
     for r in runs.values():
         assert np.all(np.abs(r.dipole) <= np.broadcast_to(cfg.max_dipole, (3,)) * (1 + 1e-12))
-
-
-def test_plant_derivative_matches_rigid_body_and_torque_models():
-    rng = np.random.default_rng(4)
-    inertia = np.array([[6.4, 0.1, 0.0], [0.1, 8.0, -0.2], [0.0, -0.2, 6.0]])
-    body = RigidBody(inertia)
-    for _ in range(10):
-        q = quat.normalize(rng.standard_normal(4))
-        x = np.concatenate((q, rng.normal(0, 1, 3)))
-        m, b, r = rng.normal(0, 10, 3), rng.normal(0, 3e-5, 3), rng.normal(0, 7e6, 3)
-        mu = 3.986e14
-        torque = magnetic_torque(m, quat.rotate_inverse(q, b)) + gravity_gradient_torque(
-            mu, quat.rotate_inverse(q, r), inertia
-        )
-        np.testing.assert_allclose(
-            plant_derivative(x, m, b, r, inertia, np.linalg.inv(inertia), mu, True),
-            body.derivative(x, torque),
-            rtol=1e-12,
-            atol=1e-15,
-        )
 
 
 def test_mode_logic_thresholds_and_hysteresis():
