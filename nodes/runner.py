@@ -245,6 +245,7 @@ def _run_multi(
                 )
         shown = 0.0
         plant_done_at: float | None = None
+        recorder_done_at: float | None = None
         with _Stop() as stop:
             while True:
                 monitor.spin()
@@ -275,6 +276,14 @@ def _run_multi(
                     continue
                 rec = procs.get("recorder")
                 if rec is not None and rec.poll() is not None:
+                    if rec.returncode == 0:
+                        # The recorder finished the bag (it exits 0 only then) while the plant's
+                        # process is still on its way out: wait for it, as for a draining recorder.
+                        recorder_done_at = recorder_done_at or time.monotonic()
+                        if time.monotonic() - recorder_done_at > DRAIN_TIMEOUT:
+                            ok, code, message = False, 1, "the recorder finished the bag but the plant did not exit"
+                            break
+                        continue
                     ok, code = False, 1
                     message = _last_error(logs["recorder"]) or f"recorder exited with code {rec.returncode}"
                     break
