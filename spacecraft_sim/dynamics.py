@@ -99,6 +99,21 @@ class RigidBody:
         return 0.5 * float(x[4:] @ self.inertia @ x[4:])
 
 
+Derivative = Callable[[float, Array], Array]
+"""``f(t, x)`` of a first-order system ``x' = f(t, x)``."""
+
+
+def rk4_step(f: Derivative, t: float, x: Array, h: float) -> Array:
+    """One classical Runge-Kutta 4 step of ``x' = f(t, x)`` from ``t`` over ``h`` (the generic form
+    of :meth:`RigidBody.rk4_step`, which also renormalises its quaternion), for any first-order
+    system (the tether of seed 001)."""
+    k1 = f(t, x)
+    k2 = f(t + 0.5 * h, x + 0.5 * h * k1)
+    k3 = f(t + 0.5 * h, x + 0.5 * h * k2)
+    k4 = f(t + h, x + h * k3)
+    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
 def state(q: ArrayLike, omega: ArrayLike) -> Array:
     """State vector from an attitude quaternion (body to inertial) and a body rate."""
     return np.concatenate((quat.normalize(q), np.asarray(omega, dtype=float)))
