@@ -10,13 +10,16 @@ from __future__ import annotations
 import sys
 from typing import Any
 
+import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, MagneticField
 
 from spacecraft_sim.constants import MU_EARTH, SOLAR_CONSTANT
-from spacecraft_sim.environment import ENV_BATCH, EnvironmentBatches, EnvironmentConfig, EnvironmentModel
+from spacecraft_sim.environment import ENV_BATCH, EnvironmentBatches, EnvironmentConfig, EnvironmentModel, HalfStepEnvironment
+from spacecraft_sim.window import ENV_COLUMNS, env_rows
+from std_msgs.msg import Float64MultiArray
 from spacecraft_sim.orbit import KeplerElements
 from spacecraft_sim.timescales import parse_epoch
 
@@ -41,6 +44,8 @@ DEFAULTS: dict[str, Any] = {
     "solar_pressure_override": -1.0,
     "step_ns": 100_000_000,
     "batch": ENV_BATCH,
+    "exchange": "held",  # stages: answer /plant/stages with /env/stages (msgs_doc/topics/windows.md)
+    "integration_step_ns": 100_000_000,
 }
 
 
@@ -82,7 +87,26 @@ class EnvironmentNode(SimNode):
             ),
         }
         self._last = -1
-        self.create_subscription(Clock, topics.CLOCK, self.on_clock, DATA_QOS)
+        if p("exchange") == "stages":
+            from .windows import pack, unpack
+
+            self._pack, self._unpack = pack, unpack
+            self.h_ns = int(p("integration_step_ns"))
+            self.half_steps = HalfStepEnvironment(self.model, self.h_ns)
+            self.stages_pub = self.create_publisher(Float64MultiArray, topics.ENV_STAGES, DATA_QOS)
+            self.create_subscription(Float64MultiArray, topics.PLANT_STAGES, self.on_stages, DATA_QOS)
+        else:
+            self.create_subscription(Clock, topics.CLOCK, self.on_clock, DATA_QOS)
+
+    def on_stages(self, msg: Float64MultiArray) -> None:
+        """A window's first pass: the environment on its half-step grid (it depends on time only)."""
+        w = self._unpack(msg)
+        if w.t0_ns <= self._last:
+            return
+        self._last = w.t0_ns
+        k0 = w.t0_ns // self.h_ns
+        sample = self.half_steps.take(2 * k0 + np.arange(2 * w.steps + 1))
+        self.send(self.stages_pub, self._pack(w.t0_ns, 0, w.steps, env_rows(sample), ENV_COLUMNS))
 
     @staticmethod
     def _stamped(cls: type, t_ns: int) -> Any:

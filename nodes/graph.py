@@ -52,6 +52,21 @@ SENSOR_NODES = {
 """Sensor -> node class (module ``sensor_<name>``)."""
 
 
+def windowed(scenario: Scenario) -> bool:
+    return scenario.plant.get("exchange") == "stages"
+
+
+def derived_topics(scenario: Scenario) -> dict[str, str]:
+    """Topic -> type of the per-sample topics the recorder writes from the windowed exchange's
+    messages (none with the per-step exchange, where the nodes publish them)."""
+    if not windowed(scenario):
+        return {}
+    out = {t: ty for t, ty in topics.TYPES.items() if t != topics.CLOCK}
+    for source in scenario.torques:
+        out[topics.torque(source)] = topics.TORQUE_TYPE
+    return out
+
+
 def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
     """Topic -> (type, last stamp, lock-stepped) of everything the recorder writes.
 
@@ -59,6 +74,12 @@ def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
     recorder's acknowledgement; a sensor has one per sample step (last stamp: its last sample at
     or before the end)."""
     end = scenario.end_ns
+    if windowed(scenario):
+        out = {topics.CLOCK: (topics.TYPES[topics.CLOCK], end, False)}
+        for t in (topics.PLANT_STAGES, topics.PLANT_TRAJECTORY, topics.ENV_STAGES,
+                  *(topics.torque_stages(s) for s in scenario.torques)):
+            out[t] = (topics.WINDOW_TYPE, end, False)
+        return out
     out = {t: (ty, end, True) for t, ty in topics.TYPES.items()}
     for source in scenario.torques:
         out[topics.torque(source)] = (topics.TORQUE_TYPE, end, True)
@@ -100,6 +121,8 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                 "solar_constant": env["solar_constant"],
                 "solar_pressure_override": -1.0 if env["solar_pressure"] is None else env["solar_pressure"],
                 "step_ns": step_ns,
+                "exchange": scenario.plant.get("exchange", "held"),
+                "integration_step_ns": scenario.integration_step_ns,
             },
         )
     ]
@@ -108,6 +131,8 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         params = source_params(source, scenario)
         if source == "magnetic_actuator":
             params["step_ns"] = step_ns
+        if windowed(scenario):
+            params["exchange"] = "stages"
         specs.append(NodeSpec(f"torque_{source}", module, cls, params))
     for name in scenario.sensors:
         params = {"seed": scenario.seed, "step_ns": step_ns, **sensor_params(name, scenario)}
@@ -116,7 +141,22 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         specs.append(NodeSpec("controller", "controller", "ControllerNode",
                               {"scenario_text": scenario.source_text, "kind": scenario.controller["type"]}))
     recording = bag is not None and scenario.recorder["enabled"]
-    specs.append(
+    if windowed(scenario):
+        specs.append(NodeSpec("plant", "plant_windowed", "WindowedPlantNode", {
+            "inertia": inertia,
+            "q0": [float(x) for x in q0],
+            "omega0": [float(x) for x in omega0],
+            "integration_step_ns": scenario.integration_step_ns,
+            "window_steps": scenario.integration_substeps,
+            "total_steps": scenario.steps * scenario.integration_substeps,
+            "tolerance": scenario.plant["tolerance"],
+            "torque_sources": sorted(scenario.torques) or [""],
+            "input_timeout": scenario.plant["input_timeout"],
+            "min_stage_subscribers": 1 + len(scenario.torques) + int(recording),
+            "wait_for_recorder": recording,
+        }))
+    else:
+        specs.append(
         NodeSpec(
             "plant",
             "plant",
@@ -139,7 +179,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                 ),
             },
         )
-    )
+        )
     if recording:
         specs.append(
             NodeSpec(
@@ -155,6 +195,11 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                     "end_ns": end_ns,
                     "scenario_text": scenario.source_text,
                     "chunk_size": scenario.recorder["chunk_size"],
+                    "exchange": scenario.plant.get("exchange", "held"),
+                    "integration_step_ns": scenario.integration_step_ns,
+                    "record_every": scenario.record_every,
+                    "torque_sources": sorted(scenario.torques) or [""],
+                    "derived": [f"{t}:{ty}" for t, ty in derived_topics(scenario).items()] or [""],
                 },
             )
         )

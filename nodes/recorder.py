@@ -16,6 +16,7 @@ import struct
 import sys
 from typing import Any
 
+import numpy as np
 from rosgraph_msgs.msg import Clock
 
 from spacecraft_sim.bag.writer import BagWriter
@@ -26,6 +27,12 @@ from .main import run_node
 
 DEFAULTS: dict[str, Any] = {
     "bag": "bag",
+    # The windowed exchange (plant.exchange: stages): the per-sample topics written from the windows
+    "exchange": "held",
+    "integration_step_ns": 100_000_000,
+    "record_every": 1,
+    "torque_sources": [""],
+    "derived": [""],  # "name:type": written from the windows, not subscribed
     "topics": [""],  # "name:type[:last stamp ns[:step]]" (default last stamp: end_ns; "step": lock-stepped)
     "end_ns": -1,
     "scenario_text": "",
@@ -78,10 +85,21 @@ class RecorderNode(SimNode):
                 DATA_QOS,
                 raw=True,
             )
+        for spec in (t for t in self.param("derived") if t):
+            name, type_name = spec.split(":")[:2]
+            self.writer.add_topic(name, type_name, [QOS_DICT])
+            self.final[name], self.last[name], self.counts[name] = self.end_ns, -1, 0
         self.closed = False
+        self.windows: WindowRecords | None = None
+        if self.param("exchange") == "stages":
+            self.windows = WindowRecords(self, int(self.param("integration_step_ns")), int(self.param("record_every")),
+                                         sorted(s for s in self.param("torque_sources") if s))
 
     def on_message(self, topic: str, data: bytes) -> None:
         if self.closed:
+            return
+        if self.windows is not None and topic in self.windows.window_topics:
+            self.windows.on_window(topic, bytes(data))
             return
         t_ns = stamp_of(data)
         self.writer.write(topic, bytes(data), t_ns)
@@ -98,6 +116,21 @@ class RecorderNode(SimNode):
         if self.end_ns >= 0 and not self.finished and all(v >= self.final[t] for t, v in self.last.items()):
             self.finished = True
 
+    def wrote(self, topic: str, t_ns: int) -> None:
+        """Count a record and check whether the bag is complete."""
+        self.counts[topic] += 1
+        if t_ns > self.last[topic]:
+            self.last[topic] = t_ns
+        if self.end_ns >= 0 and not self.finished and all(v >= self.final[t] for t, v in self.last.items()):
+            self.finished = True
+
+    def acknowledge(self, t_ns: int) -> None:
+        if t_ns > self.acked:
+            self.acked = t_ns
+            ack = Clock()
+            set_stamp(ack.clock, t_ns)
+            self.progress_pub.publish(ack)
+
     def behind(self) -> dict[str, int]:
         return {t: v for t, v in self.last.items() if v < self.final[t]}
 
@@ -105,6 +138,117 @@ class RecorderNode(SimNode):
         if not self.closed:
             self.closed = True
             self.writer.close()
+
+
+class WindowRecords:
+    """The recorder's side of the windowed exchange: every window message is written as it came
+    (logged at its window's start), and once a window has converged -- its ``/plant/trajectory``
+    names the final pass -- the per-sample topics are written from it, every ``record_every``
+    integration steps and at the end: ``/plant/state``, ``/torque/<source>`` (each source's torque
+    at the step's first stage, i.e. at the state of that step) and the ``/env/*`` topics, serialized
+    in bulk (:mod:`spacecraft_sim_nodes.cdr_batch`).  The acknowledgement (``/recorder/progress``) is
+    the end of the last window written."""
+
+    def __init__(self, rec: RecorderNode, h_ns: int, record_every: int, sources: list[str]) -> None:
+        from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+        from nav_msgs.msg import Odometry
+        from sensor_msgs.msg import FluidPressure, MagneticField
+
+        from .cdr_batch import CdrTemplate, vector_fields as vf
+
+        self.rec = rec
+        self.h_ns = h_ns
+        self.every = max(1, record_every)
+        self.sources = sources
+        self.window_topics = {topics.PLANT_STAGES, topics.PLANT_TRAJECTORY, topics.ENV_STAGES,
+                              *(topics.torque_stages(s) for s in sources)}
+        eci = {"header.frame_id": "eci"}
+        self.state_t = CdrTemplate(Odometry, {"header.frame_id": "eci", "child_frame_id": "body"},
+                                   ["pose.pose.orientation.w", *vf("pose.pose.orientation"), *vf("twist.twist.angular")])
+        self.orbit_t = CdrTemplate(Odometry, {"header.frame_id": "eci", "child_frame_id": "eci",
+                                              "pose.pose.orientation.w": 1.0},
+                                   [*vf("pose.pose.position"), *vf("twist.twist.linear")])
+        self.field_t = CdrTemplate(MagneticField, eci, list(vf("magnetic_field")))
+        self.vector_t = CdrTemplate(Vector3Stamped, eci, list(vf("vector")))
+        self.pressure_t = CdrTemplate(FluidPressure, eci, ["fluid_pressure"])
+        self.torque_t = CdrTemplate(WrenchStamped, {"header.frame_id": "body"}, list(vf("wrench.torque")))
+        self.env: dict[int, Any] = {}
+        self.trajectory: dict[int, Any] = {}
+        self.torques: dict[tuple[str, int, int], Any] = {}
+        self.next_t0 = 0
+
+    def on_window(self, topic: str, data: bytes) -> None:
+        from rclpy.serialization import deserialize_message
+        from std_msgs.msg import Float64MultiArray
+
+        from .windows import unpack
+
+        w = unpack(deserialize_message(data, Float64MultiArray))
+        self.rec.writer.write(topic, data, w.t0_ns)
+        self.rec.wrote(topic, w.t0_ns)
+        if w.t0_ns < self.next_t0:
+            return
+        if topic == topics.ENV_STAGES:
+            self.env[w.t0_ns] = w
+        elif topic == topics.PLANT_TRAJECTORY:
+            self.trajectory[w.t0_ns] = w
+        elif topic != topics.PLANT_STAGES:
+            self.torques[(topic, w.t0_ns, w.pass_index)] = w
+        self.flush()
+
+    def flush(self) -> None:
+        while True:
+            t0 = self.next_t0
+            traj, env = self.trajectory.get(t0), self.env.get(t0)
+            if traj is None or env is None:
+                return
+            keys = [(topics.torque_stages(s), t0, traj.pass_index) for s in self.sources]
+            if any(k not in self.torques for k in keys):
+                return
+            self.write_samples(traj, env, [self.torques[k] for k in keys])
+            del self.trajectory[t0], self.env[t0]
+            for k in [k for k in self.torques if k[1] == t0]:
+                del self.torques[k]
+            self.next_t0 = t0 + traj.steps * self.h_ns
+            self.rec.acknowledge(self.next_t0 if traj.steps else t0)
+            if traj.steps == 0:
+                self.next_t0 = t0 + self.h_ns  # past the end: nothing more to write
+                return
+
+    def write_samples(self, traj: Any, env: Any, torques: list[Any]) -> None:
+        k0 = traj.t0_ns // self.h_ns
+        if traj.steps == 0:
+            i = np.zeros(1, dtype=np.int64)  # the final state is always recorded
+        else:
+            i = np.arange(traj.steps, dtype=np.int64)
+            i = i[(k0 + i) % self.every == 0]
+        stamps = traj.t0_ns + i * self.h_ns
+        x = traj.rows[i]
+        e = env.rows[2 * i]
+        out = [(topics.STATE, self.state_t.many(stamps, {
+            "pose.pose.orientation.w": x[:, 0], "pose.pose.orientation.x": x[:, 1], "pose.pose.orientation.y": x[:, 2],
+            "pose.pose.orientation.z": x[:, 3], "twist.twist.angular.x": x[:, 4], "twist.twist.angular.y": x[:, 5],
+            "twist.twist.angular.z": x[:, 6]}))]
+        for source, w in zip(self.sources, torques):
+            t = w.rows[4 * i] if traj.steps else w.rows[:1]
+            out.append((topics.torque(source), self.torque_t.many(stamps, {
+                "wrench.torque.x": t[:, 0], "wrench.torque.y": t[:, 1], "wrench.torque.z": t[:, 2]})))
+        out.append((topics.ORBIT, self.orbit_t.many(stamps, {
+            "pose.pose.position.x": e[:, 0], "pose.pose.position.y": e[:, 1], "pose.pose.position.z": e[:, 2],
+            "twist.twist.linear.x": e[:, 3], "twist.twist.linear.y": e[:, 4], "twist.twist.linear.z": e[:, 5]})))
+        out.append((topics.MAGNETIC_FIELD, self.field_t.many(stamps, {
+            "magnetic_field.x": e[:, 6], "magnetic_field.y": e[:, 7], "magnetic_field.z": e[:, 8]})))
+        out.append((topics.SUN_DIRECTION, self.vector_t.many(stamps, {"vector.x": e[:, 9], "vector.y": e[:, 10], "vector.z": e[:, 11]})))
+        out.append((topics.SOLAR_PRESSURE, self.pressure_t.many(stamps, {"fluid_pressure": e[:, 12]})))
+        out.append((topics.AIR_VELOCITY, self.vector_t.many(stamps, {"vector.x": e[:, 13], "vector.y": e[:, 14], "vector.z": e[:, 15]})))
+        out.append((topics.DYNAMIC_PRESSURE, self.pressure_t.many(stamps, {"fluid_pressure": e[:, 16]})))
+        write = self.rec.writer.write
+        for n, stamp in enumerate(stamps.tolist()):
+            for topic, rows in out:
+                write(topic, rows[n].tobytes(), stamp)
+        for topic, rows in out:
+            self.rec.counts[topic] += len(rows) - 1
+            self.rec.wrote(topic, int(stamps[-1]))
 
 
 def main(args: list[str] | None = None) -> int:

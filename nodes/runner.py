@@ -31,7 +31,7 @@ import yaml
 from spacecraft_sim.scenario import Scenario
 
 from . import domain
-from .graph import NodeSpec, graph
+from .graph import NodeSpec, derived_topics, graph
 from .main import make_executor
 
 DRAIN_TIMEOUT = 15.0
@@ -50,6 +50,8 @@ class RunResult:
     sent: dict[str, int] = field(default_factory=dict)
     exit_code: int = 0
     domain_id: int = -1
+    derived: set[str] = field(default_factory=set)
+    """Per-sample topics the recorder wrote from the windowed exchange (nobody sent them as such)."""
 
     @property
     def real_time_factor(self) -> float:
@@ -72,7 +74,9 @@ class RunResult:
             width = max(len(t) for t in self.counts)
             for t in sorted(self.counts):
                 extra = ""
-                if both:
+                if t in self.derived:
+                    extra = "  (written from the windows)"
+                elif both:
                     s = self.sent.get(t, 0)
                     extra = f" / {s}" + ("" if s == self.counts[t] else "  MISMATCH")
                 lines.append(f"  {t:<{width}}  {self.counts[t]}{extra}")
@@ -125,6 +129,7 @@ def run(
         runner = _run_single if layout == "single" else _run_multi
         result = runner(scenario, specs, bag_s, lease, progress)
         result.domain_id = lease.domain_id
+        result.derived = set(derived_topics(scenario))
         return result
     finally:
         lease.release()

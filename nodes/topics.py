@@ -19,6 +19,17 @@ def torque(source: str) -> str:
     return f"/torque/{source}"
 
 
+# The windowed exchange (plant.exchange: stages; msgs_doc/topics/windows.md)
+PLANT_STAGES = "/plant/stages"
+PLANT_TRAJECTORY = "/plant/trajectory"
+ENV_STAGES = "/env/stages"
+WINDOW_TYPE = "std_msgs/msg/Float64MultiArray"
+
+
+def torque_stages(source: str) -> str:
+    return f"/torque/{source}/stages"
+
+
 ENVIRONMENT_TOPICS = {
     ORBIT: "nav_msgs/msg/Odometry",
     MAGNETIC_FIELD: "sensor_msgs/msg/MagneticField",

@@ -15,6 +15,8 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 
 from spacecraft_sim.torques import build_source
+from spacecraft_sim.window import TORQUE_COLUMNS, EnvRows, stage_grid
+from std_msgs.msg import Float64MultiArray
 
 from . import topics
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
@@ -55,8 +57,11 @@ class TorqueNode(SimNode):
     defaults: dict[str, Any] = {}
 
     def __init__(self, **kwargs: Any):
-        super().__init__(f"torque_{self.source}", self.defaults, **kwargs)
+        super().__init__(f"torque_{self.source}", {**self.defaults, "exchange": "held"}, **kwargs)
         self.model = build_source(self.source, {k: self.param(k) for k in self.defaults})
+        if self.param("exchange") == "stages":
+            self._windowed()
+            return
         env_topics = tuple(dict.fromkeys(FIELD_TOPIC[f] for f in self.model.needs))
         self.topic = topics.torque(self.source)
         self.pub = self.create_publisher(WrenchStamped, self.topic, DATA_QOS)
@@ -65,6 +70,44 @@ class TorqueNode(SimNode):
         for topic in env_topics:
             cls = message_class(topics.ENVIRONMENT_TOPICS[topic])
             self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
+
+    # --- the windowed exchange (msgs_doc/topics/windows.md) ------------------------------------
+    def _windowed(self) -> None:
+        from .windows import pack, unpack
+
+        self._pack, self._unpack = pack, unpack
+        self.topic = topics.torque_stages(self.source)
+        self.pub = self.create_publisher(Float64MultiArray, self.topic, DATA_QOS)
+        self.env_windows: dict[int, EnvRows] = {}
+        self.stage_windows: dict[tuple[int, int], Any] = {}
+        self.answered: tuple[int, int] = (-1, -1)
+        self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_stages, DATA_QOS)
+        self.create_subscription(Float64MultiArray, topics.PLANT_STAGES, self.on_plant_stages, DATA_QOS)
+
+    def on_env_stages(self, msg: Float64MultiArray) -> None:
+        w = self._unpack(msg)
+        if w.t0_ns >= self.answered[0]:
+            self.env_windows[w.t0_ns] = EnvRows(w.rows.copy())
+            self.answer()
+
+    def on_plant_stages(self, msg: Float64MultiArray) -> None:
+        w = self._unpack(msg)
+        if (w.t0_ns, w.pass_index) > self.answered:
+            self.stage_windows[(w.t0_ns, w.pass_index)] = w
+            self.answer()
+
+    def answer(self) -> None:
+        for key in sorted(self.stage_windows):
+            env = self.env_windows.get(key[0])
+            if env is None:
+                continue
+            w = self.stage_windows.pop(key)
+            states = w.rows
+            torque = self.model.batch(states[:, :4], states[:, 4:], env.take(stage_grid(w.steps)))
+            self.send(self.pub, self._pack(w.t0_ns, w.pass_index, w.steps, torque, TORQUE_COLUMNS))
+            self.answered = max(self.answered, key)
+        for t0 in [t for t in self.env_windows if t < self.answered[0]]:
+            del self.env_windows[t0]  # an older window: every pass of it is answered
 
     def on_input(self, topic: str, msg: Any) -> None:
         self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)

@@ -68,6 +68,8 @@ def simulate(scenario: Scenario, sources: Iterable[str] | None = None, controlle
     ``t_{k-1-latency}`` (``msgs_doc/topics/control_dipole.md``).  An external controller cannot
     run here (``ValueError``).
     """
+    if scenario.plant.get("exchange") == "stages":
+        return simulate_windowed(scenario, scenario.step, sources, scenario.plant["tolerance"])
     names = sorted(scenario.torques if sources is None else sources)
     models = {n: build_source(n, source_params(n, scenario)) for n in names}
     exchanged = exchanged_sources(names)
@@ -154,7 +156,7 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
     seconds (a whole number of integration steps), every torque at every RK4 stage, recorded at every
     integration step.  Open loop only (a controller bounds the window by its step: not yet here)."""
     from .environment import HalfStepEnvironment
-    from .window import WindowedPlant
+    from .window import EnvRows, WindowedPlant, env_rows
 
     names = sorted(scenario.torques if sources is None else sources)
     if "magnetic_actuator" in names:
@@ -179,8 +181,11 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
         steps = min(m, n_steps - first)
         last: dict[str, np.ndarray] = {}
 
+        # What /env/stages carries for this window, and what a torque node reads from it.
+        window_env = EnvRows(env_rows(envs.take(2 * first + np.arange(2 * steps + 1))))
+
         def evaluate(grid: np.ndarray, states: np.ndarray) -> np.ndarray:
-            env = envs.take(2 * first + grid)
+            env = window_env.take(grid)
             total = np.zeros((len(grid), 3))
             for name, model in zip(names, models):
                 last[name] = model.batch(states[:, :4], states[:, 4:], env)
@@ -194,8 +199,8 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
         ws[first + 1:first + steps + 1] = res.states[1:, 4:]
         for name in names:
             taus[name][first:first + steps] = last[name].reshape(steps, 4, 3)[:, 0]
-    if names:  # the torques at the final state (what a node would publish for t_N)
-        env = envs.take(np.array([2 * n_steps]))
+    if names:  # the torques at the final state (the graph's last, zero-step window)
+        env = EnvRows(env_rows(envs.take(np.array([2 * n_steps]))))
         x = plant.x[None, :]
         for name, model in zip(names, models):
             taus[name][n_steps] = model.batch(x[:, :4], x[:, 4:], env)[0]

@@ -40,6 +40,28 @@ Array = NDArray[np.float64]
 STAGE_GRID = np.array([0, 1, 1, 2])
 """Half-step grid offset of each RK4 stage within a step."""
 
+STAGE_COLUMNS = ("qw", "qx", "qy", "qz", "wx", "wy", "wz")
+"""``/plant/stages`` (one row per RK4 stage, step-major: 4 per step) and ``/plant/trajectory``
+(one row per integration step, both ends included)."""
+TORQUE_COLUMNS = ("tx", "ty", "tz")
+"""``/torque/<source>/stages``: one row per row of the ``/plant/stages`` it answers."""
+ENV_COLUMNS = (
+    "r_x", "r_y", "r_z", "v_x", "v_y", "v_z", "b_x", "b_y", "b_z", "sun_x", "sun_y", "sun_z",
+    "solar_pressure", "air_x", "air_y", "air_z", "dynamic_pressure",
+)
+"""``/env/stages``: one row per point of the window's half-step grid ``t0 + j h / 2``, ``j = 0..2 steps``."""
+ENV_FIELDS = {"r": 0, "v": 3, "b_eci": 6, "sun_direction": 9, "solar_pressure": 12, "air_velocity": 13, "dynamic_pressure": 16}
+"""Environment field -> first column in ``ENV_COLUMNS`` (3 columns for vectors, 1 for scalars)."""
+
+
+def stage_grid(steps: int) -> NDArray[np.int64]:
+    """The half-step grid point of every stage of a window of ``steps`` steps, step-major
+    (``(4 steps,)``; ``[0]`` for the zero-step window of a run's final state)."""
+    if steps == 0:
+        return np.zeros(1, dtype=np.int64)
+    return (2 * np.arange(steps, dtype=np.int64)[:, None] + STAGE_GRID[None, :]).ravel()
+
+
 EvaluateFn = Callable[[Array, Array], Array]
 """``evaluate(grid_index (4M,), states (4M, 7))`` -> total torque ``(4M, 3)`` (body, N m) at the
 stages, flattened step-major; the states' quaternions are normalised."""
@@ -139,28 +161,73 @@ class WindowedPlant:
         _, stages = rk4_window(self.x, h, np.ascontiguousarray(held.reshape(steps, 4, 3)), self.inertia, self.inv_inertia)
         return stages
 
+    def begin(self, steps: int | None = None) -> Array:
+        """Start the next window (``steps`` steps, default ``window_steps``; 0: just the current
+        state, for the torques at the end of a run); returns the predicted stage states
+        ``(4 steps, 7)`` (one row for 0 steps)."""
+        m = self.window_steps if steps is None else int(steps)
+        if m < 0:
+            raise ValueError("steps must be >= 0")
+        self._m = m
+        self.passes = 0
+        self.grid = stage_grid(m)
+        self.predicted = self.x[None, :].copy() if m == 0 else self._predict(m).reshape(-1, 7)
+        return self.predicted
+
+    def offer(self, torques: ArrayLike) -> WindowResult | None:
+        """The sources' torques at the predicted stages: integrate and correct.  Returns the
+        window's result once converged (the plant has then advanced), else None with a new
+        :attr:`predicted` to ask the sources about."""
+        m = self._m
+        t = np.asarray(torques, dtype=float)
+        self.passes += 1
+        if m == 0:
+            return WindowResult(self.x[None, :].copy(), t.reshape(1, 1, 3), self.passes, 0.0)
+        h = self.h_ns * 1e-9
+        t = np.ascontiguousarray(t.reshape(m, 4, 3))
+        xs, stages = rk4_window(self.x, h, t, self.inertia, self.inv_inertia)
+        scale = np.array([1.0] * 4 + [m * h] * 3)
+        change = float(np.max(np.abs(stages - self.predicted.reshape(m, 4, 7)) * scale))
+        if change <= self.tolerance:
+            self.x = xs[-1].copy()
+            self.steps_done += m
+            self._torque_eci = quat.rotate(stages[-1, 3, :4], t[-1, 3])
+            return WindowResult(xs, t, self.passes, change)
+        if self.passes >= self.max_passes:
+            raise RuntimeError(
+                f"window at t = {self.t_ns * 1e-9:.3f} s did not converge in {self.passes} passes "
+                f"(stage change {change:.3g} > tolerance {self.tolerance:.3g}): shorten the window"
+            )
+        self.predicted = stages.reshape(-1, 7)
+        return None
+
     def window(self, evaluate: EvaluateFn, steps: int | None = None) -> WindowResult:
         """Integrate the next window (``steps`` steps, default ``window_steps``) and advance."""
-        m = self.window_steps if steps is None else int(steps)
-        h = self.h_ns * 1e-9
-        grid = (2 * np.arange(m)[:, None] + STAGE_GRID[None, :]).ravel()
-        predicted = self._predict(m)
-        scale = np.array([1.0] * 4 + [m * h] * 3)
-        passes = 0
+        self.begin(steps)
         while True:
-            torques = np.ascontiguousarray(np.asarray(evaluate(grid, predicted.reshape(-1, 7)), dtype=float).reshape(m, 4, 3))
-            passes += 1
-            xs, stages = rk4_window(self.x, h, torques, self.inertia, self.inv_inertia)
-            change = float(np.max(np.abs(stages - predicted) * scale))
-            if change <= self.tolerance:
-                break
-            if passes >= self.max_passes:
-                raise RuntimeError(
-                    f"window at t = {self.t_ns * 1e-9:.3f} s did not converge in {passes} passes "
-                    f"(stage change {change:.3g} > tolerance {self.tolerance:.3g}): shorten the window"
-                )
-            predicted = stages
-        self.x = xs[-1].copy()
-        self.steps_done += m
-        self._torque_eci = quat.rotate(stages[-1, 3, :4], torques[-1, 3])
-        return WindowResult(xs, torques, passes, change)
+            result = self.offer(evaluate(self.grid, self.predicted))
+            if result is not None:
+                return result
+
+
+class EnvRows:
+    """The environment fields of ``/env/stages`` rows, as the torque models read them."""
+
+    def __init__(self, rows: np.ndarray) -> None:
+        for name, col in ENV_FIELDS.items():
+            width = 1 if name in ("solar_pressure", "dynamic_pressure") else 3
+            setattr(self, name, rows[:, col] if width == 1 else rows[:, col:col + 3])
+
+    def take(self, index: np.ndarray) -> "EnvRows":
+        out = EnvRows.__new__(EnvRows)
+        for name in ENV_FIELDS:
+            setattr(out, name, getattr(self, name)[index])
+        return out
+
+
+def env_rows(sample: object) -> np.ndarray:
+    """``/env/stages`` rows from an :class:`~spacecraft_sim.environment.EnvironmentSample` of arrays."""
+    s = sample
+    return np.column_stack([
+        s.r, s.v, s.b_eci, s.sun_direction, s.solar_pressure, s.air_velocity, s.dynamic_pressure,  # type: ignore[attr-defined]
+    ])

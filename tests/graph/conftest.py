@@ -33,7 +33,7 @@ def short_scenario(tmp_path: Path, duration: str = "20 s", **changes) -> Path:
         node = d
         keys = dotted.split("__")
         for k in keys[:-1]:
-            node = node[k]
+            node = node.setdefault(k, {})
         node[keys[-1]] = value
     p = tmp_path / "scenario.yaml"
     p.write_text(yaml.safe_dump(d))

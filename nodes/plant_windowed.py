@@ -1,0 +1,198 @@
+"""Plant node of the windowed exchange (``plant.exchange: stages``): one exchange a window.
+
+For each window ``[t0, t0 + steps h]`` the plant publishes ``/clock`` ``t0`` and ``/plant/stages``
+(pass 0: its predicted state at every RK4 stage), waits for every ``/torque/<source>/stages`` of
+that pass, integrates and corrects (:class:`spacecraft_sim.window.WindowedPlant`): while the stage
+states moved by more than the tolerance it publishes the next pass; once converged it publishes
+``/plant/trajectory`` (the state at every integration step, and the final pass) and starts the next
+window.  The run ends with a zero-step window at ``t_N`` (the torques of the final state).  The
+contract: ``msgs_doc/topics/windows.md``.  A step's inputs missing for ``input_timeout`` stop the
+run naming the silent node; the plant never runs more than ``RECORDER_WINDOWS`` windows ahead of
+the recorder.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import numpy as np
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
+
+from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
+
+from . import topics
+from .common import DATA_QOS, SimNode, set_stamp, stamp_ns
+from .main import run_node
+from .windows import pack, unpack
+
+RECORDER_WINDOWS = 20
+
+DEFAULTS: dict[str, Any] = {
+    "inertia": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+    "q0": [1.0, 0.0, 0.0, 0.0],
+    "omega0": [0.0, 0.0, 0.0],
+    "integration_step_ns": 100_000_000,
+    "window_steps": 600,
+    "total_steps": 27000,
+    "tolerance": 1e-12,
+    "torque_sources": [""],
+    "input_timeout": 20.0,
+    "startup_timeout": 30.0,
+    "min_stage_subscribers": 1,
+    "wait_for_recorder": False,
+}
+
+
+class WindowedPlantNode(SimNode):
+    def __init__(self, **kwargs: Any):
+        super().__init__("plant", DEFAULTS, **kwargs)
+        p = self.param
+        self.h_ns = int(p("integration_step_ns"))
+        self.total = int(p("total_steps"))
+        self.plant = WindowedPlant(np.array(p("inertia"), dtype=float).reshape(3, 3), p("q0"), p("omega0"), self.h_ns,
+                                   int(p("window_steps")), float(p("tolerance")))
+        self.sources = sorted(s for s in p("torque_sources") if s)
+        self.input_timeout = float(p("input_timeout"))
+        self.startup_timeout = float(p("startup_timeout"))
+        self.min_stage_subs = int(p("min_stage_subscribers"))
+        self.wait_for_recorder = bool(p("wait_for_recorder"))
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
+        self.stages_pub = self.create_publisher(Float64MultiArray, topics.PLANT_STAGES, DATA_QOS)
+        self.trajectory_pub = self.create_publisher(Float64MultiArray, topics.PLANT_TRAJECTORY, DATA_QOS)
+        self.torque_subs = {
+            s: self.create_subscription(Float64MultiArray, topics.torque_stages(s), lambda m, s=s: self.on_torque(s, m),
+                                        DATA_QOS)
+            for s in self.sources
+        }
+        self.recorded_ns = -1
+        if self.wait_for_recorder:
+            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
+        self.env_seen_ns = -1
+        self.env_sub = self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_probe, DATA_QOS)
+        self.answers: dict[str, np.ndarray] = {}
+        self.steps = -1  # the current window's steps; -1: none begun
+        self.started = False
+        self.created = time.monotonic()
+        self.last_progress = time.monotonic()
+        self.wall_start = 0.0
+        self.wall_end = 0.0
+        self.t_ns = 0
+        self.k = 0  # integration steps done
+        self.create_timer(0.05, self.tick)
+
+    # --- start-up and liveness ---------------------------------------------------------------
+    def waiting_for(self) -> list[str]:
+        missing = []
+        if self.stages_pub.get_subscription_count() < self.min_stage_subs:
+            n = self.stages_pub.get_subscription_count()
+            missing.append(f"{self.min_stage_subs - n} more subscriber(s) to {topics.PLANT_STAGES}")
+        for source, sub in self.torque_subs.items():
+            if sub.get_publisher_count() < 1:
+                missing.append(f"a publisher of {topics.torque_stages(source)} (node torque_{source})")
+        return missing
+
+    def tick(self) -> None:
+        now = time.monotonic()
+        if self.finished or self.failure:
+            return
+        if not self.started:
+            missing = self.waiting_for()
+            if not missing:
+                self.started = True
+                self.wall_start = self.last_progress = now
+                self.next_window()
+                self.advance()
+            elif now - self.created > self.startup_timeout:
+                self.fail(f"start-up timed out after {self.startup_timeout:g} s waiting for " + "; ".join(missing))
+            return
+        if self.steps < 0:
+            self.next_window()  # held back by the recorder
+            self.advance()
+        timeout = self.startup_timeout if self.t_ns == 0 else self.input_timeout
+        if now - self.last_progress > timeout:
+            self.fail(self.describe_stall(timeout))
+
+    def describe_stall(self, timeout: float) -> str:
+        t = self.t_ns * 1e-9
+        if self.steps >= 0 and self.env_seen_ns < self.t_ns:
+            return (f"no {topics.ENV_STAGES} for the window at t = {t:.3f} s within {timeout:g} s: "
+                    "node 'environment' is silent (the torque nodes wait for it)")
+        silent = [s for s in self.sources if s not in self.answers]
+        if self.steps >= 0 and silent:
+            names = ", ".join(f"'torque_{s}' ({topics.torque_stages(s)})" for s in silent)
+            return f"no torque for the window at t = {t:.3f} s (pass {self.plant.passes}) within {timeout:g} s from node(s) {names}"
+        if self.wait_for_recorder:
+            return (f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder', "
+                    "or a topic whose publisher has not reached it)")
+        return f"stalled at t = {t:.3f} s"
+
+    # --- inputs -------------------------------------------------------------------------------
+    def on_torque(self, source: str, msg: Float64MultiArray) -> None:
+        w = unpack(msg)
+        if self.steps < 0 or w.t0_ns != self.t_ns or w.pass_index != self.plant.passes:
+            return  # an old pass (or a transient-local replay)
+        self.answers[source] = w.rows
+        self.advance()
+
+    def on_progress(self, msg: Clock) -> None:
+        self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
+        if self.started and self.steps < 0:
+            self.next_window()
+            self.advance()
+
+    def on_env_probe(self, msg: Float64MultiArray) -> None:
+        self.env_seen_ns = max(self.env_seen_ns, unpack(msg).t0_ns)
+
+    # --- the window -----------------------------------------------------------------------------
+    def next_window(self) -> None:
+        """Begin the next window (or the final zero-step one) unless the recorder is too far behind."""
+        done = self.plant.steps_done
+        steps = min(self.plant.window_steps, self.total - done)
+        span = self.plant.window_steps * self.h_ns
+        if self.wait_for_recorder and self.recorded_ns < self.t_ns - RECORDER_WINDOWS * span:
+            return
+        self.steps = steps
+        self.plant.begin(steps)
+        self.answers = {}
+        clock = Clock()
+        set_stamp(clock.clock, self.t_ns)
+        self.send(self.clock_pub, clock)
+        self.publish_stages()
+
+    def publish_stages(self) -> None:
+        self.send(self.stages_pub, pack(self.t_ns, self.plant.passes, self.steps, self.plant.predicted, STAGE_COLUMNS))
+
+    def advance(self) -> None:
+        while self.steps >= 0 and len(self.answers) == len(self.sources):
+            total = np.zeros((len(self.plant.predicted), 3))
+            for s in self.sources:
+                total = total + self.answers[s]
+            self.answers = {}
+            result = self.plant.offer(total)
+            self.last_progress = time.monotonic()
+            if result is None:
+                self.publish_stages()
+                if self.sources:
+                    return
+                continue
+            self.send(self.trajectory_pub, pack(self.t_ns, result.passes - 1, self.steps, result.states, STAGE_COLUMNS))
+            final = self.steps == 0
+            self.k = self.plant.steps_done
+            self.t_ns = self.k * self.h_ns
+            self.steps = -1
+            if final:
+                self.finished = True
+                self.wall_end = time.monotonic()
+                return
+            self.next_window()
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(WindowedPlantNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
