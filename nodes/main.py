@@ -100,6 +100,8 @@ def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
             close()
         # What this node published, for the runner's recorded-vs-sent comparison.
         print("sent: " + json.dumps(getattr(node, "sent", {}), sort_keys=True), flush=True)
+        if getattr(node, "wall_end", 0.0):  # the plant: its stepping time, start-up excluded
+            print(f"stepping: {node.wall_end - node.wall_start:.6f}", flush=True)
         if outcome is None:
             return 0
         if outcome.startswith("signal"):

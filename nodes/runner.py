@@ -310,6 +310,9 @@ def _run_multi(
     for name, path in logs.items():
         if name != "recorder":
             sent.update(_sent_counts(path))
+    stepping = _stepping_time(logs["plant"])
+    if ok and stepping is not None:
+        wall = stepping  # as in one process: from the start of the first step to the last, start-up excluded
     return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, sent, code)
 
 
@@ -342,6 +345,14 @@ def _sent_counts(log: Path) -> dict[str, int]:
         if line.startswith("sent: "):
             return {str(k): int(v) for k, v in json.loads(line[len("sent: ") :]).items()}
     return {}
+
+
+def _stepping_time(log: Path) -> float | None:
+    """The ``stepping: s`` line the plant prints when it stops (see ``main.run_node``)."""
+    for line in reversed(log.read_text(errors="replace").splitlines()):
+        if line.startswith("stepping: "):
+            return float(line[len("stepping: "):])
+    return None
 
 
 def _bag_counts(bag: str) -> dict[str, int]:

@@ -51,7 +51,8 @@ def load_run(path: str | Path) -> RecordedRun:
     dipole: dict[int, list[float]] = {}
     with AnyReader([path]) as reader:
         wanted = (STATE, FIELD, ORBIT, DIPOLE)
-        conns = [c for c in reader.connections if c.topic in wanted or c.topic.startswith(TORQUE_PREFIX)]
+        conns = [c for c in reader.connections if c.topic in wanted
+                 or c.topic.startswith(TORQUE_PREFIX) and c.msgtype == "geometry_msgs/msg/WrenchStamped"]
         if not any(c.topic == STATE for c in reader.connections):
             raise ValueError(f"{path}: no {STATE} topic in the bag")
         for con, _ts, raw in reader.messages(connections=conns):
