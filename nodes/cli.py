@@ -3,15 +3,26 @@
     spacecraft-sim run SCENARIO [--bag DIR] [--duration SECONDS] [--layout single|multi]
     spacecraft-sim graph SCENARIO            # the nodes and ROS parameters a launch file would use
     spacecraft-sim node NAME [--ros-args ...] # one node alone (environment, plant, recorder, torque_*)
-    spacecraft-sim bag check DIR [--recover]
+    spacecraft-sim bag check DIR [--recover [--out DIR]]
     spacecraft-sim deviations SCENARIO --out DIR [--combo a,b] [--jobs N]   # seed 000 Tables 2-3
     spacecraft-sim deviations --from-bags BAG... --reference BAG --out DIR  # any recorded runs
+
+Signals: from the first line of :func:`main` until the command has started its work, SIGINT or
+SIGTERM end the process at once with one line ("interrupted during start-up") and exit code 130 /
+143 -- an interrupt inside an import would otherwise end in a traceback, or in rclpy's misleading
+"C extension ... isn't present" (pybind11 turns the KeyboardInterrupt into an ImportError).  Once
+``run`` or ``node`` has installed its own handlers (``runner._Stop``, ``main.run_node``) those
+replace these; any other command ends its start-up itself, after which an interrupt is a
+KeyboardInterrupt that ends the command (its clean-up runs) with one line and 130 / 143.
+A reader that goes away (``spacecraft-sim graph ... | head``) ends the command quietly with 141.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import os
+import signal
 import sys
 from pathlib import Path
 
@@ -45,7 +56,8 @@ def _parser() -> argparse.ArgumentParser:
                      "commands on /control/dipole (msgs_doc/topics/control_dipole.md)")
     run.add_argument("--no-bag", action="store_true", help="run without recording")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
-    run.add_argument("--domain-id", type=int, help="preferred ROS domain id (a free one is taken otherwise)")
+    run.add_argument("--domain-id", type=_domain_id, metavar="N",
+                     help="preferred ROS domain id, 0 to 232 (a free one of 101-232 is taken otherwise)")
     g = sub.add_parser("graph", help="print the nodes and their ROS parameters for a scenario")
     g.add_argument("scenario")
     n = sub.add_parser("node", help="run one node alone, e.g. to replace it by hand")
@@ -68,9 +80,15 @@ def _parser() -> argparse.ArgumentParser:
     cr.add_argument("bags", nargs="+")
     b = sub.add_parser("bag", help="bag tools")
     bsub = b.add_subparsers(dest="bag_command", required=True)
-    c = bsub.add_parser("check", help="verify a bag; --recover finishes an unfinished file")
+    c = bsub.add_parser(
+        "check", help="verify a bag; --recover finishes an unfinished file",
+        description="exit codes: 0 the bag is fine (or was recovered), 1 the bag is damaged or unfinished, "
+        "2 no bag at the path or nowhere to write the recovered bag",
+    )
     c.add_argument("path")
     c.add_argument("--recover", action="store_true")
+    c.add_argument("--out", metavar="DIR",
+                   help="with --recover: write the recovered bag to the folder DIR and leave the original untouched")
     return ap
 
 
@@ -87,7 +105,91 @@ def _load(path: str, duration: float | None = None):  # type: ignore[no-untyped-
     return scenario
 
 
+def _domain_id(text: str) -> int:
+    """``--domain-id``: a whole number in the range Fast DDS maps to ports (0 to ``domain.LAST``)."""
+    from .domain import LAST
+
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= LAST:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not a ROS domain id (allowed: a whole number from 0 to {LAST})"
+        )
+    return value
+
+
+# --- signals and pipes at the entry point --------------------------------------------------------
+
+
+class _Terminated(BaseException):
+    """SIGTERM after start-up, raised like KeyboardInterrupt so that clean-up code runs."""
+
+
+_start_up = {"over": False}
+
+
+def _on_signal(signum: int, _frame: object) -> None:
+    if not _start_up["over"]:
+        # Nothing is running yet that needs clean-up, and an exception could be swallowed or
+        # rewritten by the import it lands in: say so and leave.
+        name = signal.Signals(signum).name
+        try:
+            os.write(2, f"spacecraft-sim: interrupted during start-up ({name})\n".encode())
+        finally:
+            os._exit(128 + signum)
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise _Terminated(signum)
+
+
+def _guard_start_up() -> None:
+    """Install :func:`_on_signal` for SIGINT and SIGTERM, and watch (a daemon thread, 100 Hz) for
+    the moment other handlers replace it: start-up is over then."""
+    import threading
+    import time
+
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, _on_signal)
+
+    def watch() -> None:
+        while not _start_up["over"]:
+            if signal.getsignal(signal.SIGINT) is not _on_signal:
+                _start_up["over"] = True
+            time.sleep(0.01)
+
+    threading.Thread(target=watch, name="spacecraft-sim start-up", daemon=True).start()
+
+
+def _end_start_up() -> None:
+    """For commands without handlers of their own: from here an interrupt is an exception."""
+    _start_up["over"] = True
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The entry point: :func:`_main` with the start-up signal guard (only as the process's own entry
+    point, ``argv`` None: a caller in-process keeps its handlers) and quiet broken pipes."""
+    if argv is None:
+        _guard_start_up()  # first of all: the imports below take seconds
+    try:
+        try:
+            return _main(argv)
+        finally:
+            sys.stdout.flush()  # a reader that left shows here, not in the interpreter's exit
+    except BrokenPipeError:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # nothing more to flush at exit
+        return 128 + signal.SIGPIPE
+    except KeyboardInterrupt:
+        print("spacecraft-sim: interrupted", file=sys.stderr)
+        return 128 + signal.SIGINT
+    except _Terminated:
+        print("spacecraft-sim: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
+
+
+def _main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.command == "run":
         scenario = _load(args.scenario, args.duration)
@@ -126,6 +228,7 @@ def main(argv: list[str] | None = None) -> int:
         from .graph import graph
 
         scenario = _load(args.scenario)
+        _end_start_up()
         for spec in graph(scenario, "BAG"):
             print(f"# spacecraft-sim node {spec.name} --ros-args --params-file {spec.name}.yaml")
             print(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}, sort_keys=False))
@@ -140,12 +243,41 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "deviations":
         return _deviations(args)
     if args.command == "bag":
-        from spacecraft_sim.bag.check import check_bag, recover_bag
-
-        report = recover_bag(args.path) if args.recover else check_bag(args.path)
-        print(report)
-        return 0 if report.ok else 1
+        return _bag_check(args)
     return 2
+
+
+def _bag_check(args: argparse.Namespace) -> int:
+    """0 fine or recovered, 1 damaged or unfinished (also: not an MCAP at all), 2 cannot work: one
+    line on stderr for every problem that is not a report of the bag."""
+    from mcap.exceptions import McapError
+
+    from spacecraft_sim.bag.check import BagWriteError, NotMcapError, check_bag, recover_bag
+
+    _end_start_up()
+
+    if args.out is not None and not args.recover:
+        print("error: --out needs --recover (it is where the recovered bag goes)", file=sys.stderr)
+        return 2
+    try:
+        report = recover_bag(args.path, out=args.out) if args.recover else check_bag(args.path)
+    except NotMcapError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except (FileNotFoundError, NotImplementedError, BagWriteError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"error: {exc.filename or args.path}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except McapError as exc:  # damaged beyond what the recovery reads
+        print(f"error: {args.path}: {exc}", file=sys.stderr)
+        return 1
+    if report.not_mcap:
+        print(f"error: {report.problems[0]}", file=sys.stderr)
+        return 1
+    print(report)
+    return 0 if report.ok else 1
 
 
 def _control_report(bags: list[str]) -> int:
@@ -155,6 +287,7 @@ def _control_report(bags: list[str]) -> int:
     from spacecraft_sim.analysis.control import summarize
     from spacecraft_sim.scenario import loads
 
+    _end_start_up()
     print("| bag | controller | settling time (1 deg, 1 %) | int |m|^2 dt, A^2 m^4 s | int |m| dt, A m^2 s "
           "| final angle, deg | final spin error |")
     print("|---|---|---:|---:|---:|---:|---:|")
@@ -188,6 +321,7 @@ def _deviations(args: argparse.Namespace) -> int:
         from .campaign import run_campaign
 
         combos = [tuple(c.split(",")) for c in args.combo]
+        _end_start_up()
         try:
             bags = run_campaign(args.scenario, out, combos=combos, jobs=args.jobs, layout=args.layout,
                                 duration=args.duration, progress=not args.no_progress)
@@ -198,6 +332,7 @@ def _deviations(args: argparse.Namespace) -> int:
     else:
         print("error: give a SCENARIO or --from-bags BAG...", file=sys.stderr)
         return 2
+    _end_start_up()
     report = write_report(bags, out, reference=reference, tolerance_arcsec=args.tolerance,
                           scenario_path=args.scenario)
     if args.sensitivity and args.scenario:

@@ -4,11 +4,19 @@ A scenario is YAML written in the papers' own units (converted once, here, to SI
 validates everything before anything starts: an unknown key, a missing field, a wrong or
 unconvertible unit or a non-physical value gets one :class:`ScenarioError` naming the field and
 the allowed range.  See ``scenarios/arrs.yaml`` for a commented example.
+
+The text itself is bounded before it is read: a regular file of at most :data:`MAX_BYTES`, UTF-8,
+YAML nested at most ``yamlsafe.MAX_DEPTH`` deep with at most ``yamlsafe.MAX_VALUES`` values once
+aliases are expanded, no key given twice in one mapping, and unit expressions pint can evaluate
+in bounded time (``units.check_expression``).  Whatever the bytes, loading ends in a
+:class:`Scenario` or one :class:`ScenarioError`.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,6 +24,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from . import yamlsafe
 from .constants import MU_EARTH, R_EARTH, SOLAR_CONSTANT
 from .schema import (
     Arr,
@@ -31,6 +40,7 @@ from .schema import (
     optional,
     required,
 )
+from .units import UnitError, quantity, show
 
 ANGLE = dict(unit="rad", display="deg")
 
@@ -140,20 +150,24 @@ class Surfaces:
         return d
 
 
-def _si_tree(value: Any, path: str) -> Any:
+def _si_tree(value: Any, path: str, depth: int = 0) -> Any:
     """Numbers and unit strings of a nested mapping to SI (lengths m, angles rad)."""
-    from .units import registry
-
+    if depth > yamlsafe.MAX_DEPTH:
+        raise ScenarioError(path, f"nested more than {yamlsafe.MAX_DEPTH} levels deep")
     if isinstance(value, dict):
-        return {k: _si_tree(v, f"{path}.{k}") for k, v in value.items()}
+        return {k: _si_tree(v, f"{path}.{k}", depth + 1) for k, v in value.items()}
     if isinstance(value, list):
-        return [_si_tree(v, f"{path}[{i}]") for i, v in enumerate(value)]
+        return [_si_tree(v, f"{path}[{i}]", depth + 1) for i, v in enumerate(value)]
     if isinstance(value, str) and value and (value[0].isdigit() or value[0] in "+-."):
         try:
-            q = registry().Quantity(value)
-            return float(q.to_base_units().magnitude)
+            magnitude = quantity(value).to_base_units().magnitude
+            return float(magnitude)
+        except UnitError as exc:
+            raise ScenarioError(path, str(exc)) from None
+        except OverflowError:
+            raise ScenarioError(path, f"{show(value)} is too large to be a number") from None
         except Exception:
-            raise ScenarioError(path, f"cannot read {value!r} as a quantity") from None
+            raise ScenarioError(path, f"cannot read {show(value)} as a quantity") from None
     return value
 
 
@@ -286,6 +300,11 @@ PLANT = Section(
     {
         "torque_hold": default(Choice(("linear", "linear_inertial", "zoh")), "linear"),
         "input_timeout": default(Q("s", lo=0.0, lo_open=True), 20.0),
+        # held: one torque per source per exchange step, held across it (torque_hold);
+        # stages: the windowed exchange -- step is a window of integration steps, every torque
+        # evaluated at every RK4 stage, corrected until converged (spacecraft_sim/window.py).
+        "exchange": default(Choice(("held", "stages")), "held"),
+        "tolerance": default(Q("rad", lo=0.0, lo_open=True, hi=1e-3), 1e-12),
     }
 )
 
@@ -293,6 +312,9 @@ RECORDER = Section(
     {
         "enabled": default(Flag(), True),
         "chunk_size": default(Int(lo=4096, hi=1 << 30), 262144),
+        # With plant.exchange: stages, the per-sample topics are written every record_step
+        # (default: every integration step); a whole number of integration steps.
+        "record_step": optional(Q("s", lo=0.0, lo_open=True)),
     }
 )
 
@@ -303,12 +325,28 @@ def _check_top(path: str, d: dict[str, Any]) -> None:
     step_ns = round(d["step"] * 1e9)
     if step_ns < 1000:
         raise ScenarioError("step", "must be at least 1 microsecond")
+    if d["integration_step"] is not None and d["integration_step"] < 1e-9:
+        raise ScenarioError("integration_step", f"{d['integration_step']:g} s: must be at least 1 ns")
     if d["integration_step"] is not None:
         sub = d["step"] / d["integration_step"]
         if d["integration_step"] > d["step"] or abs(sub - round(sub)) > 1e-9 * sub:
             raise ScenarioError(
                 "integration_step", "must divide step into a whole number of integration steps"
             )
+    if d["plant"]["exchange"] == "stages":
+        h = d["integration_step"] if d["integration_step"] is not None else d["step"]
+        if round(h * 1e9) % 2:
+            raise ScenarioError("integration_step", "with plant.exchange: stages, a whole even number of ns")
+        for key in ("magnetic_actuator",):
+            if key in d["torques"]:
+                raise ScenarioError("plant.exchange", "stages: open-loop scenarios only so far (no magnetic_actuator)")
+        if d["sensors"]:
+            raise ScenarioError("plant.exchange", "stages: no sensors yet (they sample the per-step state)")
+        rec = d["recorder"]["record_step"]
+        if rec is not None:
+            n = rec / h
+            if abs(n - round(n)) > 1e-9 * n or round(n) < 1:
+                raise ScenarioError("recorder.record_step", "must be a whole number of integration steps")
 
 
 TOP = Section(
@@ -369,6 +407,16 @@ class Scenario:
     def end_ns(self) -> int:
         return self.steps * self.step_ns
 
+    @property
+    def integration_step_ns(self) -> int:
+        return self.step_ns // self.integration_substeps
+
+    @property
+    def record_every(self) -> int:
+        """Integration steps between recorded samples (``recorder.record_step``; windowed exchange)."""
+        rec = self.recorder.get("record_step")
+        return 1 if rec is None else max(1, round(rec * 1e9 / self.integration_step_ns))
+
     def with_overrides(self, **changes: Any) -> "Scenario":
         """A copy with top-level raw fields replaced (re-validated), e.g. ``duration="60 s"``."""
         raw = dict(self.raw)
@@ -383,8 +431,9 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
     _check_epoch(d["epoch"], d["duration"], d["environment"]["magnetic_field"])
     step = d["step"]
     for name, cfg in d["sensors"].items():
-        every = 1.0 / (cfg["rate"] * step)
-        if every < 1.0 - 1e-9 or abs(every - round(every)) > 1e-9 * every:
+        per_step = cfg["rate"] * step
+        every = 1.0 / per_step if per_step > 0.0 else math.inf
+        if not math.isfinite(every) or every < 1.0 - 1e-9 or abs(every - round(every)) > 1e-9 * every:
             raise ScenarioError(
                 f"sensors.{name}.rate",
                 f"{cfg['rate']:g} Hz must be the exchange rate {1 / step:g} Hz divided by a whole number",
@@ -431,18 +480,28 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
 
 IGRF_YEARS = (1900, 2030)
 """IGRF-14's validity: 1900.0 to 2030.0 (its secular variation runs to 2030)."""
+EPOCH_YEARS = (1900, 2100)
+"""The span of ``erfa.epv00`` (the sun's position, used by every run): 1900.0 to 2100.0."""
 
 
 def _check_epoch(text: str, duration: float, field_model: str) -> None:
-    from datetime import datetime, timedelta, timezone
+    from datetime import UTC, datetime, timedelta
 
+    iso = text.strip()
+    if iso.endswith(("Z", "z")):  # as timescales.parse_epoch reads it
+        iso = iso[:-1] + "+00:00"
     try:
-        epoch = datetime.fromisoformat(text.replace("Z", "+00:00"))
+        epoch = datetime.fromisoformat(iso)
     except ValueError:
-        raise ScenarioError("epoch", f"{text!r} is not an ISO-8601 UTC time like 2026-03-21T03:00:00Z") from None
-    if epoch.tzinfo is None:
-        epoch = epoch.replace(tzinfo=timezone.utc)
+        raise ScenarioError("epoch", f"{show(text)} is not an ISO-8601 UTC time like 2026-03-21T03:00:00Z") from None
+    lo, hi = EPOCH_YEARS
+    ephemeris = f"must lie within {lo}-{hi} (the span of the sun's ephemeris, erfa.epv00)"
+    if not lo <= epoch.year < hi:  # checked first: near the calendar's ends the sums below overflow
+        raise ScenarioError("epoch", f"the run (from {epoch.date()}) {ephemeris}")
+    epoch = epoch.astimezone(UTC) if epoch.tzinfo is not None else epoch.replace(tzinfo=UTC)
     end = epoch + timedelta(seconds=duration)
+    if not (epoch.year >= lo and end.year < hi):
+        raise ScenarioError("epoch", f"the run ({epoch.date()} to {end.date()}) {ephemeris}")
     lo, hi = IGRF_YEARS
     if field_model in ("igrf", "dipole", "centred_dipole") and not (epoch.year >= lo and end.year < hi):
         raise ScenarioError(
@@ -451,23 +510,58 @@ def _check_epoch(text: str, duration: float, field_model: str) -> None:
         )
 
 
+MAX_BYTES = 1 << 20
+"""Largest scenario file read (the ARRS scenario is 5 kB)."""
+
+
 def load(path: str | Path) -> Scenario:
-    """Read and validate a scenario file."""
+    """Read and validate a scenario file (a regular file of at most :data:`MAX_BYTES`, UTF-8)."""
     p = Path(path)
     try:
-        text = p.read_text()
+        # O_NONBLOCK: a FIFO opens at once instead of waiting for a writer (and is refused below)
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as exc:
         raise ScenarioError("", f"cannot read scenario {p}: {exc.strerror}") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = "a directory" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode) else "a device or socket"
+            raise ScenarioError("", f"cannot read scenario {p}: not a regular file ({kind})")
+        chunks, size = [], 0
+        while size <= MAX_BYTES:
+            chunk = os.read(fd, MAX_BYTES + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        raise ScenarioError("", f"cannot read scenario {p}: {exc.strerror}") from None
+    finally:
+        os.close(fd)
+    if size > MAX_BYTES:
+        raise ScenarioError("", f"the file is larger than {MAX_BYTES >> 20} MiB (a scenario is a short YAML text)")
+    data = b"".join(chunks)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ScenarioError("", f"not UTF-8 text (byte 0x{data[exc.start]:02x} at line {line})") from None
     return loads(text, path=str(p))
 
 
 def loads(text: str, *, path: str = "") -> Scenario:
     try:
-        data = yaml.safe_load(text)
+        data = yamlsafe.load(text)
+    except yamlsafe.YamlLimitError as exc:
+        raise ScenarioError(exc.path, exc.message) from None
+    except yaml.reader.ReaderError as exc:
+        line = text[: exc.position].count("\n") + 1
+        raise ScenarioError("", f"not valid YAML at line {line}: character #x{exc.character:04x} is not allowed") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ScenarioError("", f"not valid YAML{where}") from None
+        problem = getattr(exc, "problem", None)
+        raise ScenarioError("", f"not valid YAML{where}" + (f": {problem}" if problem else "")) from None
     if not isinstance(data, dict):
         raise ScenarioError("", "a scenario is a YAML mapping (name, epoch, duration, step, orbit, ...)")
     return from_dict(data, source_text=text, path=path)

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .units import UnitError, array_to_si, to_si
+from .units import UnitError, array_to_si, show, to_si, yaml_number_hint
 
 
 class ScenarioError(ValueError):
@@ -42,11 +42,11 @@ class Q:
         except UnitError as exc:
             raise ScenarioError(path, f"{exc} ({self.allowed()})") from None
         if not math.isfinite(v):
-            raise ScenarioError(path, f"{value!r} is not finite ({self.allowed()})")
+            raise ScenarioError(path, f"{show(value)} is not finite ({self.allowed()})")
         bad_lo = self.lo is not None and (v <= self.lo if self.lo_open else v < self.lo)
         bad_hi = self.hi is not None and (v >= self.hi if self.hi_open else v > self.hi)
         if bad_lo or bad_hi:
-            raise ScenarioError(path, f"{value!r} is out of range ({self.allowed()})")
+            raise ScenarioError(path, f"{show(value)} is out of range ({self.allowed()})")
         return v
 
     def allowed(self) -> str:
@@ -91,7 +91,7 @@ class Choice:
 
     def parse(self, path: str, value: object) -> str:
         if not isinstance(value, str) or value not in self.options:
-            raise ScenarioError(path, f"{value!r} is not one of {', '.join(self.options)}")
+            raise ScenarioError(path, f"{show(value)} is not one of {', '.join(self.options)}")
         return value
 
 
@@ -107,7 +107,7 @@ class Text:
 class Flag:
     def parse(self, path: str, value: object) -> bool:
         if not isinstance(value, bool):
-            raise ScenarioError(path, f"expected true or false, got {value!r}")
+            raise ScenarioError(path, f"expected true or false, got {show(value)}")
         return value
 
 
@@ -118,9 +118,11 @@ class Int:
 
     def parse(self, path: str, value: object) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(path, f"expected a whole number, got {value!r}")
+            raise ScenarioError(
+                path, f"expected a whole number, got {show(value)}{yaml_number_hint(value, whole=True)}"
+            )
         if (self.lo is not None and value < self.lo) or (self.hi is not None and value > self.hi):
-            raise ScenarioError(path, f"{value!r} is out of range (allowed: {self.lo} to {self.hi})")
+            raise ScenarioError(path, f"{show(value)} is out of range (allowed: {self.lo} to {self.hi})")
         return value
 
 
@@ -190,6 +192,9 @@ REQUIRED = _NoDefault()
 
 
 def _join(path: str, key: str) -> str:
+    key = str(key)
+    if len(key) > 40 or not key.isprintable():
+        key = show(key)  # one line: control characters escaped, long keys shortened
     return f"{path}.{key}" if path else key
 
 

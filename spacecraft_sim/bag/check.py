@@ -9,6 +9,13 @@
 * :func:`read_messages` -- ``(topic, type_name, log_time_ns, cdr_bytes)`` in log-time order,
   streaming chunk by chunk (memory bounded by the chunks that overlap in time).
 
+What is not a bag gets one exception of its own, never a traceback from deep inside: no bag at
+the path (:class:`BagNotFoundError`), a file that is not an MCAP at all (:class:`NotMcapError`,
+before anything is written), nowhere to write the recovered bag (:class:`BagWriteError`, the
+original untouched).  Every YAML text of a bag (metadata.yaml, channel QoS, the ``rosbag2``
+record) is read within :mod:`spacecraft_sim.yamlsafe`'s bounds, so a damaged or hostile one is a
+problem in the report, not a crash.
+
 The MCAP itself is read with the ``mcap`` library: its record classes (through a
 :class:`mcap.stream_reader.StreamReader`) parse every record, :func:`mcap.stream_reader.breakup_chunk`
 decompresses and CRC-checks a chunk, :class:`mcap.reader.SeekingReader` reads the header, footer,
@@ -22,9 +29,11 @@ from __future__ import annotations
 
 import io
 import os
+import shutil
 import struct
 import zlib
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, BinaryIO, NamedTuple
@@ -37,10 +46,21 @@ from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Metad
 from mcap.stream_reader import MAGIC_SIZE, CRCValidationError, StreamReader, breakup_chunk
 from mcap.summary import Summary
 
+from .. import yamlsafe
 from .qos import dump_yaml_cpp
 from .writer import INT64_MAX, McapFileWriter, bag_metadata, write_metadata_yaml
 
-__all__ = ["BagReport", "BagUnfinishedError", "TopicReport", "check_bag", "read_messages", "recover_bag"]
+__all__ = [
+    "BagNotFoundError",
+    "BagReport",
+    "BagUnfinishedError",
+    "BagWriteError",
+    "NotMcapError",
+    "TopicReport",
+    "check_bag",
+    "read_messages",
+    "recover_bag",
+]
 
 UNFINISHED_SUFFIX = ".unfinished"
 
@@ -58,6 +78,23 @@ _SCANNED = frozenset(
 
 class BagUnfinishedError(RuntimeError):
     """The MCAP file has no summary/footer (writer killed); run :func:`recover_bag`."""
+
+
+class BagNotFoundError(FileNotFoundError):
+    """No bag at the path: nothing there, a folder without its ``.mcap``, not a file or folder."""
+
+
+class NotMcapError(McapError):
+    """The bag's file is not an MCAP at all (empty, another format, no Header record)."""
+
+
+class BagWriteError(OSError):
+    """:func:`recover_bag` cannot write where the recovered bag goes (read-only, no room, ``out``
+    holds a bag already); nothing of the original was changed."""
+
+
+MAX_METADATA_BYTES = 64 << 20
+"""Largest metadata.yaml read (one of a bag with a thousand topics is about 1 MiB)."""
 
 
 def _describe(exc: BaseException) -> str:
@@ -126,15 +163,37 @@ def _read_summary(f: BinaryIO, size: int) -> _Summary | None:
     return _Summary(reader, summary, crc_ok)
 
 
-def _read_header(f: BinaryIO) -> Header:
-    """The Header record; raises :class:`mcap.exceptions.McapError` if the file does not start with one."""
+_MAGIC = b"\x89MCAP0\r\n"
+
+
+def _read_header(f: BinaryIO, path: str | os.PathLike[str] = "the file") -> Header:
+    """The Header record; raises :class:`NotMcapError` (naming ``path`` and why) unless the file
+    starts with the MCAP magic and a whole, readable Header record."""
+    size = os.fstat(f.fileno()).st_size
     f.seek(0)
-    try:
-        return SeekingReader(f).get_header()
-    except McapError:
-        raise
-    except (*_READ_ERRORS, StopIteration) as exc:
-        raise McapError(f"MCAP header unreadable ({_describe(exc)})") from exc
+    head = f.read(MAGIC_SIZE + 9)
+    if not head:
+        why = "it is empty"
+    elif head[:MAGIC_SIZE] != _MAGIC:
+        if len(head) < MAGIC_SIZE and _MAGIC.startswith(head):
+            why = f"it ends after {size} bytes, inside the MCAP magic"
+        else:
+            why = f"it does not start with the MCAP magic (it starts with {head[:MAGIC_SIZE].hex(' ')})"
+    elif len(head) < MAGIC_SIZE + 9:
+        why = f"it ends after {size} bytes, before its Header record is complete"
+    else:
+        op, length = _REC_HEAD.unpack(head[MAGIC_SIZE:])
+        if op != Opcode.HEADER:
+            why = f"its first record is not a Header (opcode 0x{op:02x})"
+        elif length > size - MAGIC_SIZE - 9:
+            why = f"it ends after {size} bytes, before its Header record is complete"
+        else:
+            f.seek(0)
+            try:
+                return SeekingReader(f, record_size_limit=size).get_header()
+            except (*_READ_ERRORS, StopIteration) as exc:
+                why = f"its Header record is unreadable ({_describe(exc)})"
+    raise NotMcapError(f"{path} is not an MCAP file: {why}")
 
 
 @dataclass
@@ -306,9 +365,10 @@ class BagReport:
     custom_data: dict[str, str]
     ros_distro: str | None
     problems: list[str] = field(default_factory=list)
-    recovered_from: Path | None = None  #: the kept original, after a recovery
+    recovered_from: Path | None = None  #: the original, after a recovery (renamed, or left as it was with ``out``)
     lost_bytes: int = 0  #: bytes of the (original) file after its last complete record
     notes: list[str] = field(default_factory=list)  #: informational (e.g. what a recovery kept)
+    not_mcap: bool = False  #: the file is not an MCAP at all (``problems[0]`` says why)
 
     @property
     def ok(self) -> bool:
@@ -335,50 +395,88 @@ class BagReport:
 
 
 def _resolve(path: str | os.PathLike[str]) -> tuple[Path, Path]:
+    """(bag folder, its MCAP file) for a bag folder or an MCAP file; :class:`BagNotFoundError` if
+    there is none (``NotImplementedError`` for split bags and folders of several files)."""
     p = Path(path)
     if p.is_file():
         return p.parent, p
     if not p.is_dir():
-        raise FileNotFoundError(f"no bag at {p}")
-    meta = p / "metadata.yaml"
-    if meta.is_file():
+        if p.exists() or p.is_symlink():
+            raise BagNotFoundError(f"{p} is not a bag folder or an MCAP file")
+        raise BagNotFoundError(f"no bag at {p}")
+    info, _ = _load_metadata_yaml(p)
+    files: list[str] = []
+    if info is not None:
         try:
-            info = yaml.safe_load(meta.read_text(encoding="utf-8"))["rosbag2_bagfile_information"]
             files = [Path(x).name for x in info["relative_file_paths"]]
-        except (yaml.YAMLError, KeyError, TypeError) as exc:
+        except (KeyError, TypeError):
             files = []
-            _ = exc
-        if len(files) > 1:
-            raise NotImplementedError(
-                f"{p} is a split bag ({len(files)} files); only single-file bags are handled"
-            )
-        if files and (p / files[0]).is_file():
-            return p, p / files[0]
-    cands = sorted(p.glob("*.mcap"))
+    if len(files) > 1:
+        raise NotImplementedError(f"{p} is a split bag ({len(files)} files); only single-file bags are handled")
+    if files and (p / files[0]).is_file():
+        return p, p / files[0]
+    cands = sorted(c for c in p.glob("*.mcap") if c.is_file())
     if len(cands) == 1:
         return p, cands[0]
     if not cands:
-        raise FileNotFoundError(f"no .mcap file in {p}")
+        if files:
+            raise BagNotFoundError(f"metadata.yaml names {files[0]}, which is not in {p}")
+        raise BagNotFoundError(f"no .mcap file in {p}")
     raise NotImplementedError(f"{p} holds several .mcap files: {[c.name for c in cands]}")
 
 
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    """A YAML error on one line (PyYAML's own text spans several, with the offending snippet)."""
+    if isinstance(exc, yamlsafe.YamlLimitError):
+        return str(exc)
+    if isinstance(exc, yaml.reader.ReaderError):
+        return f"character #x{exc.character:04x} is not allowed (at position {exc.position})"
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or type(exc).__name__
+    return problem + (f" (at line {mark.line + 1}, column {mark.column + 1})" if mark else "")
+
+
+def _load_yaml(text: str) -> Any:
+    """A YAML text of the bag (metadata.yaml, a channel's QoS, the ``rosbag2`` record), read with
+    :mod:`spacecraft_sim.yamlsafe`'s bounds; raises ``yaml.YAMLError``."""
+    return yamlsafe.load(text)
+
+
 def _load_metadata_yaml(bag_dir: Path) -> tuple[dict[str, Any] | None, str | None]:
+    """(the ``rosbag2_bagfile_information`` map, None), (None, what is wrong), or (None, None) when
+    there is no metadata.yaml.  Never raises: any file, however damaged, gives one line."""
     meta = bag_dir / "metadata.yaml"
     if not meta.is_file():
         return None, None
     try:
-        info = yaml.safe_load(meta.read_text(encoding="utf-8"))["rosbag2_bagfile_information"]
-        if not isinstance(info, dict):
-            raise TypeError("rosbag2_bagfile_information is not a map")
-        return info, None
-    except (yaml.YAMLError, KeyError, TypeError) as exc:
-        return None, f"metadata.yaml unreadable: {exc}"
+        with open(meta, "rb") as f:
+            data = f.read(MAX_METADATA_BYTES + 1)
+    except OSError as exc:
+        return None, f"metadata.yaml unreadable: {exc.strerror or exc}"
+    if len(data) > MAX_METADATA_BYTES:
+        return None, f"metadata.yaml unreadable: larger than {MAX_METADATA_BYTES >> 20} MiB"
+    try:
+        doc = _load_yaml(data.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        return None, f"metadata.yaml unreadable: not UTF-8 text (byte 0x{data[exc.start]:02x} at line {line})"
+    except yaml.YAMLError as exc:
+        return None, f"metadata.yaml unreadable: {_yaml_problem(exc)}"
+    info = doc.get("rosbag2_bagfile_information") if isinstance(doc, dict) else None
+    if not isinstance(info, dict):
+        return None, "metadata.yaml unreadable: it holds no rosbag2_bagfile_information map"
+    return info, None
+
+
+def _custom_data(value: Any) -> dict[str, str]:
+    """custom_data as the map it should be (a damaged file may hold anything there)."""
+    return dict(value) if isinstance(value, dict) else {}
 
 
 def _qos_list(ch: Channel) -> list[dict[str, Any]]:
     s = ch.metadata.get("offered_qos_profiles", "")
     try:
-        v = yaml.safe_load(s) if s else []
+        v = _load_yaml(s) if s else []
     except yaml.YAMLError:
         return []
     return v if isinstance(v, list) else []
@@ -389,7 +487,7 @@ def _rosbag2_info(metadata: Iterable[Metadata]) -> list[dict[str, Any]]:
     for rec in metadata:
         if rec.name == "rosbag2" and rec.metadata.get("serialized_metadata"):
             try:
-                d = yaml.safe_load(rec.metadata["serialized_metadata"])
+                d = _load_yaml(rec.metadata["serialized_metadata"])
             except yaml.YAMLError:
                 continue
             if isinstance(d, dict):
@@ -409,10 +507,11 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
     size = mcap_path.stat().st_size
     with open(mcap_path, "rb") as f:
         try:
-            header = _read_header(f)
-        except McapError as exc:
+            header = _read_header(f, mcap_path)
+        except NotMcapError as exc:
             return BagReport(
-                bag_dir, mcap_path, False, 0, {}, None, None, 0, "", "", False, {}, None, [_describe(exc)]
+                bag_dir, mcap_path, False, 0, {}, None, None, 0, "", "", False, {}, None, [_describe(exc)],
+                not_mcap=True,
             )
         profile, library = header.profile, header.library
         if profile != "ros2":
@@ -507,7 +606,7 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
     custom: dict[str, str] = {}
     distro = None
     if infos:
-        custom = dict(infos[-1].get("custom_data") or {})
+        custom = _custom_data(infos[-1].get("custom_data"))
         distro = infos[-1].get("ros_distro")
     else:
         problems.append("no 'rosbag2' metadata record with serialized_metadata")
@@ -523,7 +622,7 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
     if info is None and err is None:
         problems.append("metadata.yaml missing")
     if info is not None:
-        custom = dict(info.get("custom_data") or {})
+        custom = _custom_data(info.get("custom_data"))
         distro = info.get("ros_distro", distro)
         problems.extend(_compare_metadata_yaml(info, mcap_path.name, topics, total, scan))
 
@@ -589,7 +688,7 @@ def _compare_metadata_yaml(
             qos = tm.get("offered_qos_profiles", [])
             if isinstance(qos, str) and info.get("version", 9) <= 8:  # v4..v8 stored a YAML string
                 try:
-                    qos = yaml.safe_load(qos) or []
+                    qos = _load_yaml(qos) or []
                 except yaml.YAMLError:
                     qos = None
             if not isinstance(qos, list):
@@ -613,13 +712,42 @@ def _compare_metadata_yaml(
 def _is_finished(mcap_path: Path) -> bool:
     with open(mcap_path, "rb") as f:
         try:
-            _read_header(f)
+            _read_header(f, mcap_path)
             return _read_summary(f, mcap_path.stat().st_size) is not None
         except _READ_ERRORS:
             return False
 
 
-def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) -> BagReport:
+@contextmanager
+def _writing(where: Path, offer_out: bool) -> Iterator[None]:
+    """An OSError of writing the recovered bag as one :class:`BagWriteError` naming the folder."""
+    try:
+        yield
+    except BagWriteError:
+        raise
+    except OSError as exc:
+        hint = " (--out DIR writes the recovered bag elsewhere)" if offer_out else ""
+        raise BagWriteError(
+            exc.errno, f"cannot write the recovered bag in {where}: {exc.strerror or exc}{hint}"
+        ) from None
+
+
+def _prepare_out(out: Path) -> Path:
+    """``out`` for a recovered bag: a new folder, or an existing one that holds no bag."""
+    if out.exists() or out.is_symlink():
+        if not out.is_dir():
+            raise BagWriteError(f"--out {out} is not a folder")
+        if (out / "metadata.yaml").exists() or any(out.glob("*.mcap")):
+            raise BagWriteError(f"--out {out} holds a bag already; choose a new or empty folder")
+        return out
+    with _writing(out, False):
+        out.mkdir(parents=True)
+    return out
+
+
+def recover_bag(
+    path: str | os.PathLike[str], *, chunk_size: int | None = None, out: str | os.PathLike[str] | None = None
+) -> BagReport:
     """Make an unfinished bag readable again.
 
     A finished MCAP is left as it is (only a missing or wrong metadata.yaml is rewritten from the
@@ -627,27 +755,46 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
     complete record; everything recovered (schemas, channels, messages of complete chunks, the
     ``rosbag2`` metadata: custom_data, ros_distro) is written to a new finished MCAP under the
     original name, plus metadata.yaml; the original is kept as ``<name>.mcap.unfinished``.
+
+    With ``out`` the recovered bag (or a copy of a finished one, with a fresh metadata.yaml) goes
+    to the folder ``out`` instead, under the same file name, and the original bag is not touched.
+
+    Raises :class:`NotMcapError` (before writing anything) if the file is not an MCAP at all, and
+    :class:`BagWriteError` if the recovered bag cannot be written (the original stays as it was).
     """
     bag_dir, mcap_path = _resolve(path)
+    with open(mcap_path, "rb") as f:
+        _read_header(f, mcap_path)  # not an MCAP at all: raise, before anything is written
+    out_dir = None if out is None else _prepare_out(Path(out))
+    dest_dir = bag_dir if out_dir is None else out_dir
+    offer_out = out_dir is None
+    dest = dest_dir / mcap_path.name
     if _is_finished(mcap_path):
+        if out_dir is not None:
+            with _writing(out_dir, False):
+                shutil.copyfile(mcap_path, dest)
+            with _writing(out_dir, False):
+                _rewrite_metadata_yaml(check_bag(dest))
+            return check_bag(dest)
         rep = check_bag(mcap_path)
         if rep.finished and (not rep.metadata_yaml or any("metadata.yaml" in x for x in rep.problems)):
-            _rewrite_metadata_yaml(rep)
+            with _writing(bag_dir, offer_out):
+                _rewrite_metadata_yaml(rep)
             rep = check_bag(mcap_path)
         return rep
 
-    tmp = mcap_path.with_name(mcap_path.name + ".recovering")
-    if tmp.exists():
-        tmp.unlink()
+    tmp = dest.with_name(dest.name + ".recovering")
     size = mcap_path.stat().st_size
     with open(mcap_path, "rb") as f:
-        _read_header(f)  # not an MCAP at all: raise
-        w = McapFileWriter(
-            tmp,
-            compression=_first_chunk_compression(f, size) or None,
-            **({"chunk_size": chunk_size} if chunk_size else {}),
-            chunk_interval_s=None,
-        )
+        with _writing(dest_dir, offer_out):
+            if tmp.exists():
+                tmp.unlink()
+            w = McapFileWriter(
+                tmp,
+                compression=_first_chunk_compression(f, size) or None,
+                **({"chunk_size": chunk_size} if chunk_size else {}),
+                chunk_interval_s=None,
+            )
         schema_map: dict[int, int] = {}
         channel_map: dict[int, int] = {}
         schemas: dict[int, Schema] = {}
@@ -657,7 +804,8 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
 
         def on_schema(sc: Schema) -> None:
             if sc.id not in schema_map:
-                schema_map[sc.id] = w.add_schema(sc.name, sc.encoding, sc.data)
+                with _writing(dest_dir, offer_out):
+                    schema_map[sc.id] = w.add_schema(sc.name, sc.encoding, sc.data)
                 schemas[sc.id] = sc
 
         def on_channel(ch: Channel) -> None:
@@ -665,9 +813,10 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
                 return
             if ch.schema_id not in schema_map:
                 return  # schemaless or schema lost: its messages are dropped (and counted)
-            channel_map[ch.id] = w.add_channel(
-                ch.topic, schema_map[ch.schema_id], ch.message_encoding, ch.metadata
-            )
+            with _writing(dest_dir, offer_out):
+                channel_map[ch.id] = w.add_channel(
+                    ch.topic, schema_map[ch.schema_id], ch.message_encoding, ch.metadata
+                )
             topics[channel_map[ch.id]] = {
                 "name": ch.topic,
                 "type": schemas[ch.schema_id].name,
@@ -681,13 +830,15 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
             if new is None:
                 dropped[0] += 1
                 return
-            w.write(new, m.data, m.log_time, m.publish_time, m.sequence)
+            with _writing(dest_dir, offer_out):
+                w.write(new, m.data, m.log_time, m.publish_time, m.sequence)
 
         def on_metadata(rec: Metadata) -> None:
             if rec.name == "rosbag2":
                 rosbag2_records.append(rec)
                 if len(rosbag2_records) == 1:
-                    w.add_metadata(rec.name, rec.metadata)  # the initial record, as written at open
+                    with _writing(dest_dir, offer_out):
+                        w.add_metadata(rec.name, rec.metadata)  # the initial record, as written at open
 
         try:
             scan = _scan(
@@ -700,10 +851,11 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
             )
         except BaseException:
             w.abort()
-            tmp.unlink(missing_ok=True)
+            with suppress(OSError):
+                tmp.unlink(missing_ok=True)
             raise
     infos = _rosbag2_info(rosbag2_records)
-    custom = dict((infos[-1].get("custom_data") or {}) if infos else {})
+    custom = _custom_data(infos[-1].get("custom_data") if infos else None)
     distro = str(infos[-1].get("ros_distro") or "") if infos else (os.environ.get("ROS_DISTRO") or "jazzy")
     counts = w.channel_counts()
     rng = w.time_range()
@@ -715,20 +867,33 @@ def recover_bag(path: str | os.PathLike[str], *, chunk_size: int | None = None) 
         custom_data=custom,
         ros_distro=distro,
     )
-    w.close([("rosbag2", {"serialized_metadata": dump_yaml_cpp(meta)})])
-    kept = mcap_path.with_name(mcap_path.name + UNFINISHED_SUFFIX)
-    n = 1
-    while kept.exists():
-        kept = mcap_path.with_name(f"{mcap_path.name}{UNFINISHED_SUFFIX}.{n}")
-        n += 1
-    os.replace(mcap_path, kept)
-    os.replace(tmp, mcap_path)
-    write_metadata_yaml(bag_dir, meta)
-    rep = check_bag(mcap_path)
+    try:
+        with _writing(dest_dir, offer_out):
+            w.close([("rosbag2", {"serialized_metadata": dump_yaml_cpp(meta)})])
+            if out_dir is None:
+                kept = mcap_path.with_name(mcap_path.name + UNFINISHED_SUFFIX)
+                n = 1
+                while kept.exists():
+                    kept = mcap_path.with_name(f"{mcap_path.name}{UNFINISHED_SUFFIX}.{n}")
+                    n += 1
+                os.replace(mcap_path, kept)
+                os.replace(tmp, mcap_path)
+            else:
+                kept = mcap_path  # left where it is
+                os.replace(tmp, dest)
+            write_metadata_yaml(dest_dir, meta)
+    except BaseException:
+        w.abort()
+        if mcap_path.exists():  # the original is in place: the partial output goes
+            with suppress(OSError):
+                tmp.unlink(missing_ok=True)
+        raise
+    rep = check_bag(dest)
     rep.recovered_from = kept
     rep.lost_bytes = size - scan.good_end
     rep.notes.append(
-        f"recovered {rep.message_count} messages in {scan.chunk_count} complete chunks from {kept.name}; "
+        f"recovered {rep.message_count} messages in {scan.chunk_count} complete chunks from "
+        f"{kept.name if out_dir is None else kept}; "
         f"kept bytes 0..{scan.good_end} of {size}" + (f" (stopped: {scan.error})" if scan.error else "")
     )
     rep.notes.extend(scan.bad_chunks)
@@ -772,7 +937,7 @@ def _rewrite_metadata_yaml(rep: BagReport) -> None:
         ],
         starting_time=rep.start_time_ns,
         duration=0 if rep.start_time_ns is None else rep.end_time_ns - rep.start_time_ns,  # type: ignore[operator]
-        custom_data=(infos[-1].get("custom_data") or {}) if infos else {},
+        custom_data=_custom_data(infos[-1].get("custom_data")) if infos else {},
         ros_distro=str(infos[-1].get("ros_distro") or "") if infos else "jazzy",
     )
     write_metadata_yaml(rep.path, meta)

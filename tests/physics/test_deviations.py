@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,7 +32,7 @@ from spacecraft_sim.constants import ARCSEC, RPM
 from spacecraft_sim.scenario import load
 from spacecraft_sim.simulate import environment_model, simulate
 
-ARRS = "/work/main/scenarios/arrs.yaml"
+ARRS = Path(__file__).resolve().parents[2] / "scenarios" / "arrs.yaml"
 DURATION = "5 min"
 SPIN = 3.0 * RPM
 
