@@ -123,6 +123,16 @@ def surface_model(p: dict[str, Any]) -> Any:
 
 
 def _solar_pressure(p: dict[str, Any]) -> TorqueSource:
+    """Seed 000's solar torque.  ``torque``: the closed form (or, with ``fast_mode``, the paper's table
+    of one spin cycle per 5 degrees of elevation), scaled to ``magnitude`` when that is given.
+
+    The batch is the same law at ``N`` points with numpy: the fast-mode table itself, else the table of
+    the torque over every sun direction (:meth:`~spacecraft_sim.torques.solar_pressure.SolarTorqueTable.sphere`,
+    0.5 degrees; within 1.4e-3 of the peak torque of the closed form anywhere, 4.1e-4 over the sun
+    elevations of seed 000's flight, 8e-7 in the mean over a spin), then zero where the pressure is not
+    positive and the same scaling to ``magnitude``.  That table is read from the user's cache directory
+    -- or built there once (~10 s, logged) -- at the first batch call, so that the nodes, which call
+    ``torque`` only, never wait for it."""
     from .solar_pressure import SolarTorqueTable, solar_pressure_torque
 
     model = surface_model(p)
@@ -142,11 +152,41 @@ def _solar_pressure(p: dict[str, Any]) -> TorqueSource:
             return t * (magnitude / norm) if norm > 0.0 else t
         return t
 
-    return TorqueSource("solar_pressure", ("sun_direction", "solar_pressure"), torque)
+    sphere: list[SolarTorqueTable] = []  # the full-sphere table, once needed
+
+    def batch(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        q = np.asarray(q, dtype=float).reshape(-1, 4)
+        pressure = np.broadcast_to(np.asarray(env.solar_pressure, dtype=float).reshape(-1), (len(q),))
+        out = np.zeros((len(q), 3))
+        lit = np.nonzero(~(pressure <= 0.0))[0]  # as torque: zero unless the pressure is positive
+        if len(lit) == 0:
+            return out
+        sun = np.broadcast_to(np.asarray(env.sun_direction, dtype=float).reshape(-1, 3), (len(q), 3))
+        s_body = quat.rotate_inverse_many(q[lit], sun[lit])
+        if table is None and not sphere:
+            sphere.append(SolarTorqueTable.sphere(model))
+        t = (table if table is not None else sphere[0]).many(s_body, pressure[lit])
+        if magnitude > 0.0:
+            norm = np.sqrt(t[:, 0] * t[:, 0] + t[:, 1] * t[:, 1] + t[:, 2] * t[:, 2])
+            t = t * np.where(norm > 0.0, magnitude / np.where(norm > 0.0, norm, 1.0), 1.0)[:, None]
+        out[lit] = t
+        return out
+
+    return TorqueSource("solar_pressure", ("sun_direction", "solar_pressure"), torque, batch)
 
 
 def _aerodynamic(p: dict[str, Any]) -> TorqueSource:
-    from .aerodynamic import aerodynamic_torque
+    """Seed 000's aerodynamic torque, Eq. (12) (with ``dissipative``, Eq. 11's rate term too).
+
+    The batch (``dissipative`` false) is Eq. (12) at ``N`` points with numpy from the table of the
+    torque per unit dynamic pressure over every flow direction
+    (:meth:`~spacecraft_sim.torques.aerodynamic.AerodynamicTorqueTable.sphere`, 0.5 degrees, built and
+    cached with the solar one; within 1.2e-3 of the peak torque of the closed form anywhere, 9e-5 over
+    the flight's angles of attack (within 13 degrees of the spin plane), 8e-7 in the mean over a spin),
+    zero where there is no flow, the density recovered as ``torque`` does.  With ``dissipative`` true
+    the batch falls back to the exact loop over ``torque`` (no ``vectorized``): the rate term depends on
+    the body rate and has no table."""
+    from .aerodynamic import AerodynamicTorqueTable, aerodynamic_torque
 
     model = surface_model(p)
     dissipative = bool(p.get("dissipative", False))
@@ -159,7 +199,26 @@ def _aerodynamic(p: dict[str, Any]) -> TorqueSource:
         density = 2.0 * env.dynamic_pressure / v2  # the documented way back from /env/dynamic_pressure
         return aerodynamic_torque(quat.rotate_inverse(q, u), density, model, omega, dissipative)
 
-    return TorqueSource("aerodynamic", ("air_velocity", "dynamic_pressure"), torque)
+    sphere: list[AerodynamicTorqueTable] = []  # the full-sphere table, once needed
+
+    def batch(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
+        q = np.asarray(q, dtype=float).reshape(-1, 4)
+        u = np.broadcast_to(np.asarray(env.air_velocity, dtype=float).reshape(-1, 3), (len(q), 3))
+        qdyn = np.broadcast_to(np.asarray(env.dynamic_pressure, dtype=float).reshape(-1), (len(q),))
+        v2 = u[:, 0] * u[:, 0] + u[:, 1] * u[:, 1] + u[:, 2] * u[:, 2]
+        out = np.zeros((len(q), 3))
+        on = np.nonzero(v2 != 0.0)[0]
+        if len(on) == 0:
+            return out
+        density = 2.0 * qdyn[on] / v2[on]
+        if np.any(density < 0.0):
+            raise ValueError(f"density: must be >= 0, got {float(density.min())!r}")
+        if not sphere:
+            sphere.append(AerodynamicTorqueTable.sphere(model))
+        out[on] = sphere[0].many(quat.rotate_inverse_many(q[on], u[on]), density)
+        return out
+
+    return TorqueSource("aerodynamic", ("air_velocity", "dynamic_pressure"), torque, None if dissipative else batch)
 
 
 def actuator_from_params(p: dict[str, Any]) -> Any:

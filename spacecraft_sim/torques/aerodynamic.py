@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 
 from ..surfaces import SurfaceModel
 from .pressure_integrals import dissipative_force_torque, lit_components, optical_force_torque
-from .solar_pressure import SolarTorqueTable
+from .solar_pressure import SPHERE_STEP_DEG, SolarTorqueTable
 
 
 def aerodynamic_force_torque(flow_velocity_body: ArrayLike, density: float, model: SurfaceModel,
@@ -77,7 +77,8 @@ class AerodynamicTorqueTable:
     (``n_azimuth`` flow azimuths about the spin axis) at the angles of attack ``angles_of_attack``
     (rad, increasing; the angle of ``e_v`` above the spin plane, positive towards +axis) and
     interpolated (:class:`~spacecraft_sim.torques.solar_pressure.SolarTorqueTable` with the absorbing
-    law).  Outside the grid the full model answers.  No dissipative term."""
+    law).  Outside the grid the full model answers.  No dissipative term.  :meth:`sphere`: the table
+    over every direction; :meth:`many`: many points at once."""
 
     def __init__(self, model: SurfaceModel, angles_of_attack: ArrayLike = DEFAULT_ANGLES_OF_ATTACK,
                  n_azimuth: int = 360, axis: ArrayLike = (0.0, 1.0, 0.0), reference: ArrayLike | None = None) -> None:
@@ -91,6 +92,28 @@ class AerodynamicTorqueTable:
         if V2 == 0.0 or density == 0.0:
             return np.zeros(3)
         return self.table(-u, 0.5 * self.model.drag_coefficient * density * V2)
+
+    @classmethod
+    def sphere(cls, model: SurfaceModel, step_deg: float = SPHERE_STEP_DEG, axis: ArrayLike = (0.0, 1.0, 0.0),
+               reference: ArrayLike | None = None, cache: bool = True) -> AerodynamicTorqueTable:
+        """The table over every flow direction (:meth:`SolarTorqueTable.sphere` with the absorbing law,
+        built and cached with the solar one): the stand-in for Eq. (12) in the source's batch."""
+        self = cls.__new__(cls)
+        self.model = model
+        self.table = SolarTorqueTable.sphere(model, True, step_deg, axis, reference, cache)
+        return self
+
+    def many(self, flow_velocity_body: ArrayLike, density: ArrayLike) -> np.ndarray:
+        """:meth:`__call__` at ``N`` points: flow velocities ``(N, 3)`` (body, m/s), densities ``(N,)`` or
+        one -> ``(N, 3)`` N m (zero where the flow or the density is 0); each row on its own."""
+        u = np.asarray(flow_velocity_body, dtype=float).reshape(-1, 3)
+        rho = np.broadcast_to(np.asarray(density, dtype=float), (len(u),))
+        V2 = u[:, 0] * u[:, 0] + u[:, 1] * u[:, 1] + u[:, 2] * u[:, 2]
+        out = np.zeros((len(u), 3))
+        on = np.nonzero((V2 != 0.0) & (rho != 0.0))[0]
+        if len(on):
+            out[on] = self.table.many(-u[on], 0.5 * self.model.drag_coefficient * rho[on] * V2[on])
+        return out
 
 
 __all__ = ["DEFAULT_ANGLES_OF_ATTACK", "AerodynamicTorqueTable", "aerodynamic_force_torque", "aerodynamic_torque"]

@@ -57,7 +57,7 @@ def test_batch_torques_are_the_per_point_models():
     rng = np.random.default_rng(3)
     q = np.array([quat.normalize(v) for v in rng.standard_normal((len(env), 4))])
     w = rng.normal(0.0, 0.3, (len(env), 3))
-    for name in (*CHEAP, "solar_pressure"):
+    for name in CHEAP:  # exact; the pressure torques' tabulated batch: tests/physics/test_pressure_batch.py
         model = build_source(name, source_params(name, s))
         got = model.batch(q, w, env)
         for i in range(len(env)):
