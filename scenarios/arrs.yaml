@@ -14,8 +14,8 @@ description: ARRS spinner, seed 000 Table 1, the five environmental torques
 # decay best matches the paper's own Table 2 column (least squares over 5..45 min; README).
 epoch: "1975-09-23T00:20:00Z"
 duration: 45 min        # the paper's Tables 2-3 run to 45 min
-step: 0.1 s             # exchange interval of the node graph (torques are evaluated at this rate)
-integration_step: 0.1 s # the plant's RK4 step (a whole fraction of step)
+step: 60 s              # exchange window of the node graph: 600 RK4 steps a message (plant.exchange: stages)
+integration_step: 0.1 s # the plant's RK4 step (a whole fraction of step); every torque at every stage
 seed: 0
 
 orbit:
@@ -68,5 +68,7 @@ torques:
     dissipative: false            # the paper drops Eq. (11)'s dissipative term (1e-4 of the pressure term)
 
 plant:
-  torque_hold: linear   # torques extrapolated linearly across an exchange interval (2nd order)
+  exchange: stages      # windowed: torques at every RK4 stage, corrected to tolerance (held: one per step)
+  tolerance: 1e-12 rad  # the corrector's bound on the stage states (rad; rates times the window)
+  torque_hold: linear   # plant.exchange: held only -- torques extrapolated linearly across a step
   input_timeout: 20 s   # wall-clock wait for a step's inputs before the run stops naming the silent node

@@ -333,20 +333,6 @@ def _check_top(path: str, d: dict[str, Any]) -> None:
             raise ScenarioError(
                 "integration_step", "must divide step into a whole number of integration steps"
             )
-    if d["plant"]["exchange"] == "stages":
-        h = d["integration_step"] if d["integration_step"] is not None else d["step"]
-        if round(h * 1e9) % 2:
-            raise ScenarioError("integration_step", "with plant.exchange: stages, a whole even number of ns")
-        for key in ("magnetic_actuator",):
-            if key in d["torques"]:
-                raise ScenarioError("plant.exchange", "stages: open-loop scenarios only so far (no magnetic_actuator)")
-        if d["sensors"]:
-            raise ScenarioError("plant.exchange", "stages: no sensors yet (they sample the per-step state)")
-        rec = d["recorder"]["record_step"]
-        if rec is not None:
-            n = rec / h
-            if abs(n - round(n)) > 1e-9 * n or round(n) < 1:
-                raise ScenarioError("recorder.record_step", "must be a whole number of integration steps")
 
 
 TOP = Section(
@@ -454,6 +440,20 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
                 raise ScenarioError("sensors.spinner_horizon", f"missing (required by controller: {d['controller']['type']})")
     elif "magnetic_actuator" in d["torques"]:
         raise ScenarioError("torques.magnetic_actuator", "needs a controller section (type: external for a user's node)")
+    if d["plant"]["exchange"] == "stages":
+        h = d["integration_step"] if d["integration_step"] is not None else d["step"]
+        if round(h * 1e9) % 2:
+            raise ScenarioError("integration_step", "with plant.exchange: stages, a whole even number of ns")
+        for key in ("magnetic_actuator",):
+            if key in d["torques"]:
+                raise ScenarioError("plant.exchange", "stages: open-loop scenarios only so far (no magnetic_actuator)")
+        if d["sensors"]:
+            raise ScenarioError("plant.exchange", "stages: no sensors yet (they sample the per-step state)")
+        rec = d["recorder"]["record_step"]
+        if rec is not None:
+            n = rec / h
+            if abs(n - round(n)) > 1e-9 * n or round(n) < 1:
+                raise ScenarioError("recorder.record_step", "must be a whole number of integration steps")
     integ = d["integration_step"] or step
     substeps = max(1, round(step / integ))
     return Scenario(

@@ -29,6 +29,11 @@ def short_scenario(tmp_path: Path, duration: str = "20 s", **changes) -> Path:
 
     d = yaml.safe_load(ARRS.read_text())
     d["duration"] = duration
+    if "plant__exchange" not in changes:
+        # The per-step exchange: one message per 0.1 s step keeps a 45-min run long enough to be
+        # interrupted mid-way (the windowed exchange has tests/graph/test_windowed.py).
+        d.setdefault("plant", {})["exchange"] = "held"
+        d["step"] = "0.1 s"
     for dotted, value in changes.items():
         node = d
         keys = dotted.split("__")

@@ -27,7 +27,7 @@ FULL = os.environ.get("SCSIM_FULL") == "1"
 def _scenario(minutes: int, field: str = "igrf", step: str = "0.1 s"):
     base = sc.load(ARRS)
     env = dict(base.raw["environment"], magnetic_field=field)
-    return base.with_overrides(duration=f"{minutes} min", environment=env, step=step, integration_step=step)
+    return base.with_overrides(duration=f"{minutes} min", environment=env, integration_step=step)
 
 
 @functools.lru_cache(maxsize=None)
@@ -53,7 +53,7 @@ def test_45_minute_spin_decay_matches_table_2(source, field, tolerance):
 
 
 def test_halving_the_step_changes_no_entry_by_more_than_a_tenth_of_an_arcsec():
-    """Converged numerics: exchange and integration steps 0.1 s -> 0.05 s."""
+    """Converged numerics: the integration step 0.1 s -> 0.05 s (every torque at every RK4 stage)."""
     minutes = 45 if FULL else 10
     for source in ("eddy_current", "residual_magnetic", "gravity_gradient"):
         a = _end_deviation(minutes, source, step="0.1 s")

@@ -29,7 +29,8 @@ def test_arrs_scenario_converts_the_papers_units():
     assert s.torques["eddy_current"]["k"] == pytest.approx(6.226e-6 * FT_LBF / GAUSS**2, rel=1e-12)
     assert s.orbit["inclination"] == pytest.approx(97.38 * DEG)
     assert s.spacecraft["initial"]["spin_rate"] == pytest.approx(3 * RPM)
-    assert s.steps == 27000 and s.step_ns == 100_000_000
+    assert s.steps == 45 and s.step_ns == 60_000_000_000  # 45 windows of 60 s
+    assert s.integration_step_ns == 100_000_000 and s.steps * s.integration_substeps == 27000
 
 
 def test_arrs_initial_attitude_has_the_papers_tilt_and_cone():
@@ -73,7 +74,7 @@ REJECTED = [
     ("orbit.inclination", DELETE, "orbit.inclination", "missing"),
     ("duration", "lots", "duration", "cannot read"),
     ("step", "2 h", "step", "larger than the duration"),
-    ("integration_step", "0.03 s", "integration_step", "whole number"),
+    ("integration_step", "0.07 s", "integration_step", "whole number"),
     ("spacecraft.inertia", {"value": [[1, 0, 0], [0, -2, 0], [0, 0, 1]], "unit": "kg*m^2"}, "spacecraft.inertia", "positive definite"),
     ("spacecraft.inertia", {"value": [[1, 0, 0], [0, 1, 0], [0, 0, 5]], "unit": "kg*m^2"}, "spacecraft.inertia", "triangle"),
     ("spacecraft.inertia", {"value": [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]], "unit": "kg*m^2"}, "spacecraft.inertia", "symmetric"),
