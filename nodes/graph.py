@@ -190,6 +190,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                     "bag": str(bag),
                     "topics": [
                         f"{t}:{ty}:{last}" + (":step" if step else "")
+                        + (":read" if windowed(scenario) and t != topics.CLOCK and scenario.recorder["windows"] == "none" else "")
                         for t, (ty, last, step) in recorded_topics(scenario).items()
                     ],
                     "end_ns": end_ns,

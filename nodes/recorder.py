@@ -33,7 +33,8 @@ DEFAULTS: dict[str, Any] = {
     "record_every": 1,
     "torque_sources": [""],
     "derived": [""],  # "name:type": written from the windows, not subscribed
-    "topics": [""],  # "name:type[:last stamp ns[:step]]" (default last stamp: end_ns; "step": lock-stepped)
+    "topics": [""],  # "name:type[:last stamp ns[:step|:read]]" (default last stamp: end_ns; "step": lock-stepped;
+    # "read": subscribed for the per-sample topics but not written)
     "end_ns": -1,
     "scenario_text": "",
     "chunk_size": 262144,
@@ -72,12 +73,6 @@ class RecorderNode(SimNode):
         self.acked = -1
         for spec in specs:
             name, type_name, *rest = spec.split(":")
-            self.final[name] = int(rest[0]) if rest else self.end_ns
-            if rest[1:] == ["step"]:
-                self.lockstep.append(name)
-            self.writer.add_topic(name, type_name, [QOS_DICT])
-            self.last[name] = -1
-            self.counts[name] = 0
             self.create_subscription(
                 message_class(type_name),
                 name,
@@ -85,6 +80,14 @@ class RecorderNode(SimNode):
                 DATA_QOS,
                 raw=True,
             )
+            if rest[-1:] == ["read"]:
+                continue  # read for the per-sample topics, not written (recorder.windows: none)
+            self.final[name] = int(rest[0]) if rest else self.end_ns
+            if rest[1:] == ["step"]:
+                self.lockstep.append(name)
+            self.writer.add_topic(name, type_name, [QOS_DICT])
+            self.last[name] = -1
+            self.counts[name] = 0
         for spec in (t for t in self.param("derived") if t):
             name, type_name = spec.split(":")[:2]
             self.writer.add_topic(name, type_name, [QOS_DICT])
@@ -184,8 +187,9 @@ class WindowRecords:
         from .windows import unpack
 
         w = unpack(deserialize_message(data, Float64MultiArray))
-        self.rec.writer.write(topic, data, w.t0_ns)
-        self.rec.wrote(topic, w.t0_ns)
+        if topic in self.rec.counts:  # recorder.windows: all
+            self.rec.writer.write(topic, data, w.t0_ns)
+            self.rec.wrote(topic, w.t0_ns)
         if w.t0_ns < self.next_t0:
             return
         if topic == topics.ENV_STAGES:

@@ -315,6 +315,9 @@ RECORDER = Section(
         # With plant.exchange: stages, the per-sample topics are written every record_step
         # (default: every integration step); a whole number of integration steps.
         "record_step": optional(Q("s", lo=0.0, lo_open=True)),
+        # plant.exchange: stages -- all: the window messages are in the bag too (every message sent);
+        # none: only the per-sample topics (a bag about a quarter the size)
+        "windows": default(Choice(("all", "none")), "all"),
     }
 )
 

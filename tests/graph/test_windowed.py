@@ -58,12 +58,15 @@ def test_windowed_bag_is_the_plain_loop_to_the_bit(tmp_path, layout):
 @pytest.mark.ros
 def test_recorded_values_do_not_change_with_the_window(tmp_path):
     runs = {}
-    for window in ("1 s", "30 s"):
-        path = _windowed(tmp_path, window, name=window.split()[0], recorder__record_step="0.5 s")
+    for window, windows in (("1 s", "all"), ("30 s", "none")):
+        path = _windowed(tmp_path, window, name=window.split()[0], recorder__record_step="0.5 s",
+                         recorder__windows=windows)
         bag = tmp_path / f"bag{window.split()[0]}"
         res = cli("run", str(path), "--bag", str(bag), "--no-progress")
         assert res.returncode == 0, res.stdout + res.stderr
-        runs[window] = _states(read_bag(bag))
+        data = read_bag(bag)
+        assert ("/plant/stages" in data) == (windows == "all")  # recorder.windows: none leaves them out
+        runs[window] = _states(data)
     (t1, q1, w1), (t30, q30, w30) = runs["1 s"], runs["30 s"]
     assert list(t1) == list(t30) == [k * 500_000_000 for k in range(121)]  # the record step
     assert np.max(np.abs(q1 - q30)) < 1e-13 and np.max(np.abs(w1 - w30)) < 1e-15
