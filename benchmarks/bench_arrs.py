@@ -15,7 +15,8 @@ untorqued twin (at the run's RK4 step) and those of a converged reference (plain
 0.01 s, against its own twin), in arcsec: the "all torques" column of Table 2.  Wall times are the graph's own (start to the last step,
 start-up excluded; the process start-up is printed apart).
 
-``--memory`` records 1 and 24 simulated hours (one process, streaming bag) and prints the peak
+``--memory`` records 1 and 24 simulated hours (one process, streaming bag; samples every 1 s and
+the window messages left out, so that 24 h stay a few hundred MiB on disk) and prints the peak
 resident memory of each run: flat memory means the bag is streamed, never held.
 """
 
@@ -138,7 +139,7 @@ def main() -> int:
     return 0
 
 
-def memory(scenario_path: str, window: float) -> int:
+def memory(scenario_path: str, window: float, record_step: float = 1.0) -> int:
     import subprocess
 
     import psutil
@@ -150,6 +151,7 @@ def memory(scenario_path: str, window: float) -> int:
             d = yaml.safe_load(Path(scenario_path).read_text())
             d.update(duration=f"{hours} h", step=f"{window} s")
             d.setdefault("plant", {})["exchange"] = "stages"
+            d.setdefault("recorder", {}).update(record_step=f"{record_step} s", windows="none")
             path = Path(tmp) / "scenario.yaml"
             path.write_text(yaml.safe_dump(d))
             cmd = [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--bag", f"{tmp}/bag", "--no-progress"]
@@ -168,7 +170,8 @@ def memory(scenario_path: str, window: float) -> int:
                 return 1
             bag_mb = sum(f.stat().st_size for f in Path(f"{tmp}/bag").iterdir()) / 2**20
             rows.append((hours, peak / 2**20, bag_mb, time.perf_counter() - t0))
-    print(f"memory, ARRS recorded in one process, windowed exchange, window {window:g} s")
+    print(f"memory, ARRS recorded in one process, windowed exchange, window {window:g} s, "
+          f"samples every {record_step:g} s, window messages not written")
     print(f"{'simulated':>10} {'peak RSS MiB':>13} {'bag MiB':>9} {'wall s':>8}")
     for hours, peak, bag_mb, wall in rows:
         print(f"{hours:>8} h {peak:>13.0f} {bag_mb:>9.0f} {wall:>8.0f}")
