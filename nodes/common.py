@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import time
 from collections.abc import Iterable
 from typing import Any
 
@@ -97,6 +98,56 @@ class SimNode(Node):
         if self.failure is None:
             self.failure = message
             self.get_logger().error(message)
+
+
+class PlantBase(SimNode):
+    """What both plant nodes share (the per-step ``plant`` and the windowed ``plant_windowed``):
+    start-up waits at most ``startup_timeout`` for every consumer and producer to match
+    (:meth:`waiting_for`), then :meth:`begin` steps; afterwards a step's inputs missing for
+    ``input_timeout`` stop the run with :meth:`describe_stall`.  The first exchange is still
+    start-up: a publisher that the plant sees may not yet see the plant (discovery is per side),
+    and its ``t = 0`` sample arrives once it does."""
+
+    def __init__(self, defaults: dict[str, Any], **kwargs: Any):
+        super().__init__("plant", defaults, **kwargs)
+        self.input_timeout = float(self.param("input_timeout"))
+        self.startup_timeout = float(self.param("startup_timeout"))
+        self.k = 0
+        self.t_ns = 0
+        self.started = False
+        self.created = self.last_progress = time.monotonic()
+        self.wall_start = self.wall_end = 0.0
+        self.create_timer(0.05, self.tick)
+
+    def waiting_for(self) -> list[str]:
+        raise NotImplementedError
+
+    def begin(self) -> None:
+        raise NotImplementedError
+
+    def on_tick(self) -> None:
+        """Called every tick once stepping (a plant held back by the recorder resumes here)."""
+
+    def describe_stall(self, timeout: float) -> str:
+        raise NotImplementedError
+
+    def tick(self) -> None:
+        now = time.monotonic()
+        if self.finished or self.failure:
+            return
+        if not self.started:
+            missing = self.waiting_for()
+            if not missing:
+                self.started = True
+                self.wall_start = self.last_progress = now
+                self.begin()
+            elif now - self.created > self.startup_timeout:
+                self.fail(f"start-up timed out after {self.startup_timeout:g} s waiting for " + "; ".join(missing))
+            return
+        self.on_tick()
+        timeout = self.startup_timeout if self.t_ns == 0 else self.input_timeout
+        if not self.finished and not self.failure and now - self.last_progress > timeout:
+            self.fail(self.describe_stall(timeout))
 
 
 def overrides(params: dict[str, Any]) -> list[Parameter]:

@@ -27,7 +27,7 @@ from spacecraft_sim.dynamics import HOLDS
 from spacecraft_sim.plant import HELD_INPUT_SOURCES, HeldDipole, Plant, exchanged_sources, sum_torques
 
 from . import topics
-from .common import DATA_QOS, RECORDER_WINDOW, SimNode, set_quat, set_stamp, set_vec, stamp_ns, vec
+from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 
 DEFAULTS: dict[str, Any] = {
@@ -49,9 +49,9 @@ DEFAULTS: dict[str, Any] = {
 }
 
 
-class PlantNode(SimNode):
+class PlantNode(PlantBase):
     def __init__(self, **kwargs: Any):
-        super().__init__("plant", DEFAULTS, **kwargs)
+        super().__init__(DEFAULTS, **kwargs)
         p = self.param
         self.step_ns = int(p("step_ns"))
         self.end_ns = int(p("end_ns"))
@@ -63,8 +63,6 @@ class PlantNode(SimNode):
         all_sources = sorted(s for s in p("torque_sources") if s)
         self.sources = exchanged_sources(all_sources)
         self.held_inputs = [s for s in all_sources if s in HELD_INPUT_SOURCES]
-        self.input_timeout = float(p("input_timeout"))
-        self.startup_timeout = float(p("startup_timeout"))
         self.min_clock_subs = int(p("min_clock_subscribers"))
         self.min_state_subs = int(p("min_state_subscribers"))
         self.wait_for_recorder = bool(p("wait_for_recorder"))
@@ -95,14 +93,6 @@ class PlantNode(SimNode):
         self.command_seen_ns = -1
         if self.command_lag >= 0:
             self.create_subscription(Vector3Stamped, topics.DIPOLE_COMMAND, self.on_command_probe, DATA_QOS)
-        self.k = 0
-        self.t_ns = 0
-        self.started = False
-        self.created = time.monotonic()
-        self.last_progress = time.monotonic()
-        self.wall_start = 0.0
-        self.wall_end = 0.0
-        self.create_timer(0.05, self.tick)
 
     # --- start-up: every consumer and producer matched before t0 ------------------------------
     def waiting_for(self) -> list[str]:
@@ -122,26 +112,9 @@ class PlantNode(SimNode):
                 missing.append(f"a publisher of {topics.MAGNETIC_FIELD} (node environment)")
         return missing
 
-    def tick(self) -> None:
-        now = time.monotonic()
-        if self.finished or self.failure:
-            return
-        if not self.started:
-            missing = self.waiting_for()
-            if not missing:
-                self.started = True
-                self.wall_start = now
-                self.last_progress = now
-                self.publish_state()
-                self.try_advance()
-            elif now - self.created > self.startup_timeout:
-                self.fail(f"start-up timed out after {self.startup_timeout:g} s waiting for " + "; ".join(missing))
-            return
-        # The first exchange is still start-up: a publisher that the plant sees may not yet see the
-        # plant (discovery is per side), and its t = 0 sample arrives once it does.
-        timeout = self.startup_timeout if self.k == 0 else self.input_timeout
-        if now - self.last_progress > timeout:
-            self.fail(self.describe_stall(timeout))
+    def begin(self) -> None:
+        self.publish_state()
+        self.try_advance()
 
     def describe_stall(self, timeout: float) -> str:
         have = self.torques.get(self.t_ns, {})
@@ -220,7 +193,11 @@ class PlantNode(SimNode):
                 held = HeldDipole(self.dipoles.pop(self.t_ns), self.fields.pop(self.t_ns))
             total = sum_torques(have, self.sources)
             self.torques.pop(self.t_ns, None)
-            self.plant.advance(total, held)
+            try:
+                self.plant.advance(total, held)
+            except FloatingPointError as e:
+                self.fail(str(e))
+                return
             self.k = self.plant.k
             self.t_ns = self.plant.t_ns
             self.last_progress = time.monotonic()

@@ -24,7 +24,7 @@ from std_msgs.msg import Float64MultiArray
 from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
 from . import topics
-from .common import DATA_QOS, SimNode, set_stamp, stamp_ns
+from .common import DATA_QOS, PlantBase, set_stamp, stamp_ns
 from .main import run_node
 from .windows import pack, unpack
 
@@ -46,17 +46,15 @@ DEFAULTS: dict[str, Any] = {
 }
 
 
-class WindowedPlantNode(SimNode):
+class WindowedPlantNode(PlantBase):
     def __init__(self, **kwargs: Any):
-        super().__init__("plant", DEFAULTS, **kwargs)
+        super().__init__(DEFAULTS, **kwargs)
         p = self.param
         self.h_ns = int(p("integration_step_ns"))
         self.total = int(p("total_steps"))
         self.plant = WindowedPlant(np.array(p("inertia"), dtype=float).reshape(3, 3), p("q0"), p("omega0"), self.h_ns,
                                    int(p("window_steps")), float(p("tolerance")))
         self.sources = sorted(s for s in p("torque_sources") if s)
-        self.input_timeout = float(p("input_timeout"))
-        self.startup_timeout = float(p("startup_timeout"))
         self.min_stage_subs = int(p("min_stage_subscribers"))
         self.wait_for_recorder = bool(p("wait_for_recorder"))
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
@@ -74,14 +72,6 @@ class WindowedPlantNode(SimNode):
         self.env_sub = self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_probe, DATA_QOS)
         self.answers: dict[str, np.ndarray] = {}
         self.steps = -1  # the current window's steps; -1: none begun
-        self.started = False
-        self.created = time.monotonic()
-        self.last_progress = time.monotonic()
-        self.wall_start = 0.0
-        self.wall_end = 0.0
-        self.t_ns = 0
-        self.k = 0  # integration steps done
-        self.create_timer(0.05, self.tick)
 
     # --- start-up and liveness ---------------------------------------------------------------
     def waiting_for(self) -> list[str]:
@@ -94,26 +84,14 @@ class WindowedPlantNode(SimNode):
                 missing.append(f"a publisher of {topics.torque_stages(source)} (node torque_{source})")
         return missing
 
-    def tick(self) -> None:
-        now = time.monotonic()
-        if self.finished or self.failure:
-            return
-        if not self.started:
-            missing = self.waiting_for()
-            if not missing:
-                self.started = True
-                self.wall_start = self.last_progress = now
-                self.next_window()
-                self.advance()
-            elif now - self.created > self.startup_timeout:
-                self.fail(f"start-up timed out after {self.startup_timeout:g} s waiting for " + "; ".join(missing))
-            return
+    def begin(self) -> None:
+        self.next_window()
+        self.advance()
+
+    def on_tick(self) -> None:
         if self.steps < 0:
             self.next_window()  # held back by the recorder
             self.advance()
-        timeout = self.startup_timeout if self.t_ns == 0 else self.input_timeout
-        if now - self.last_progress > timeout:
-            self.fail(self.describe_stall(timeout))
 
     def describe_stall(self, timeout: float) -> str:
         t = self.t_ns * 1e-9
@@ -171,7 +149,11 @@ class WindowedPlantNode(SimNode):
             for s in self.sources:
                 total = total + self.answers[s]
             self.answers = {}
-            result = self.plant.offer(total)
+            try:
+                result = self.plant.offer(total)
+            except (RuntimeError, FloatingPointError) as e:  # no convergence, or a non-finite state
+                self.fail(str(e))
+                return
             self.last_progress = time.monotonic()
             if result is None:
                 self.publish_stages()

@@ -37,6 +37,10 @@ from .torques.magnetic_actuator import magnetic_torque
 
 Array = NDArray[np.float64]
 
+NONFINITE = ("the attitude state stopped being finite at t = {t:.3f} s: the integration step is too long "
+             "for the body's rates, or a torque too large for its inertia (shorten integration_step)")
+"""The error of a step whose result is not finite (the plant stops: a NaN never recovers)."""
+
 HELD_INPUT_SOURCES = ("magnetic_actuator",)
 """Torque sources the plant forms itself at every RK4 stage from a held input (their nodes publish
 the held input, and their torque at ``t_k`` for the record)."""
@@ -98,9 +102,6 @@ class Plant:
     def omega(self) -> Array:
         return self.x[4:]
 
-    def finite(self) -> bool:
-        return bool(np.all(np.isfinite(self.x)))
-
     def _field(self, b_now: Array, dt: float):  # type: ignore[no-untyped-def]
         prev = self._previous_field
         if prev is None:
@@ -129,6 +130,9 @@ class Plant:
                 return base(s, q) + magnetic_torque(m, quat.rotate_inverse(q, field(s)))
 
             self._previous_field = b_now
-        self.x = self.body.propagate(self.x, dt, self.substeps, fn)
+        x = self.body.propagate(self.x, dt, self.substeps, fn)
+        if not np.all(np.isfinite(x)):
+            raise FloatingPointError(NONFINITE.format(t=self.t_ns * 1e-9))
+        self.x = x
         self.k += 1
         return self.x

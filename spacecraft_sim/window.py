@@ -34,6 +34,7 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from . import quaternion as quat
+from .plant import NONFINITE
 
 Array = NDArray[np.float64]
 
@@ -186,6 +187,8 @@ class WindowedPlant:
         h = self.h_ns * 1e-9
         t = np.ascontiguousarray(t.reshape(m, 4, 3))
         xs, stages = rk4_window(self.x, h, t, self.inertia, self.inv_inertia)
+        if not (np.all(np.isfinite(xs)) and np.all(np.isfinite(stages))):
+            raise FloatingPointError(NONFINITE.format(t=self.t_ns * 1e-9))
         scale = np.array([1.0] * 4 + [m * h] * 3)
         change = float(np.max(np.abs(stages - self.predicted.reshape(m, 4, 7)) * scale))
         if change <= self.tolerance:

@@ -85,3 +85,21 @@ def test_bad_scenario_is_one_line_error_without_traceback(tmp_path):
     assert res.returncode == 2
     assert "orbit.eccentricity" in res.stderr and "Traceback" not in res.stderr
     assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("exchange", ["held", "stages"])
+def test_a_state_that_stops_being_finite_stops_the_run_naming_why(tmp_path, exchange):
+    """A spin far too fast for the 0.1 s step: the plant stops the run at once (exit 1, one error),
+    instead of finishing with an all-NaN state."""
+    import yaml
+
+    path = short_scenario(tmp_path, "10 min", plant__exchange=exchange, step="0.1 s" if exchange == "held" else "60 s")
+    d = yaml.safe_load(path.read_text())
+    d["spacecraft"]["initial"]["spin_rate"] = "1e5 rpm"
+    d["torques"] = {"gravity_gradient": {}}
+    path.write_text(yaml.safe_dump(d))
+    res = cli("run", str(path), "--bag", str(tmp_path / "bag"), "--no-progress")
+    assert res.returncode == 1, res.stdout + res.stderr
+    assert "plant: the attitude state stopped being finite at t = " in res.stdout, res.stdout
+    assert "Traceback" not in res.stdout + res.stderr

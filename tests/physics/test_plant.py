@@ -105,3 +105,21 @@ def test_exchanged_sources_leave_the_held_input_ones_to_the_plant_and_sum_in_nam
     torques = {"a": [big, 0, 0], "b": [small, 0, 0], "c": [-big, 0, 0]}
     assert sum_torques(torques, ["a", "b", "c"])[0] == pytest.approx(0.0, abs=0.0)  # (1+1e-17)-1 == 0
     assert sum_torques(torques, ["a", "c", "b"])[0] == small
+
+
+@pytest.mark.parametrize("exchange", ["held", "stages"])
+def test_a_state_that_stops_being_finite_stops_the_run(exchange):
+    """A spin far too fast for the step makes RK4 diverge (the nutation turns at ~2000 rad/s,
+    200 rad a step): the plain loop raises at once instead of finishing with a NaN state."""
+    from pathlib import Path
+
+    from spacecraft_sim import scenario as sc
+    from spacecraft_sim.simulate import simulate
+
+    arrs = sc.load(Path(__file__).resolve().parents[2] / "scenarios" / "arrs.yaml")
+    initial = dict(arrs.raw["spacecraft"]["initial"], spin_rate="1e5 rpm")
+    s = arrs.with_overrides(duration="10 min", spacecraft=dict(arrs.raw["spacecraft"], initial=initial),
+                            plant=dict(arrs.raw["plant"], exchange=exchange),
+                            step="0.1 s" if exchange == "held" else "60 s")
+    with np.errstate(over="ignore", invalid="ignore"), pytest.raises(FloatingPointError, match=r"stopped being finite at t = .*\(shorten integration_step\)"):
+        simulate(s, sources=["gravity_gradient"])
