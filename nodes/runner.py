@@ -35,6 +35,9 @@ from .graph import NodeSpec, derived_topics, graph
 from .main import make_executor
 
 DRAIN_TIMEOUT = 15.0
+STARTUP_TIMEOUT = 30.0
+"""The plant's start-up wait (``startup_timeout``)."""
+WATCHDOG_MARGIN = 15.0
 
 
 @dataclass
@@ -251,9 +254,19 @@ def _run_multi(
         shown = 0.0
         plant_done_at: float | None = None
         recorder_done_at: float | None = None
+        # The plant owns every input timeout; who watches the plant?  The runner: no /clock progress
+        # for longer than the plant's own timeouts (plus a margin) is a stalled or stopped plant.
+        progress_t, progress_at = 0.0, time.monotonic()
         with _Stop() as stop:
             while True:
                 monitor.spin()
+                # Until the first step is done the plant's start-up waits apply (matching, then t = 0).
+                watchdog = (scenario.plant["input_timeout"] if progress_t > 0.0 else 2 * STARTUP_TIMEOUT) + WATCHDOG_MARGIN
+                if monitor.t_s > progress_t:
+                    progress_t, progress_at = monitor.t_s, time.monotonic()
+                elif procs["plant"].poll() is None and time.monotonic() - progress_at > watchdog:
+                    ok, code, message = False, 1, _stall_message(procs, monitor.t_s, time.monotonic() - progress_at)
+                    break
                 if bar is not None and monitor.t_s - shown >= 1.0:
                     bar.update(round(monitor.t_s - shown, 1))
                     shown = monitor.t_s
@@ -316,12 +329,31 @@ def _run_multi(
     return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, sent, code)
 
 
+def _stall_message(procs: dict[str, subprocess.Popen[bytes]], t_s: float, idle: float) -> str:
+    """Why the run made no progress: a stopped (SIGSTOP) child is named, else the plant."""
+    import psutil
+
+    stopped = []
+    for name, p in procs.items():
+        try:
+            if p.poll() is None and psutil.Process(p.pid).status() == psutil.STATUS_STOPPED:
+                stopped.append(f"'{name}' (pid {p.pid})")
+        except psutil.Error:
+            pass
+    if stopped:
+        return (f"no progress for {idle:.0f} s at t = {t_s:.1f} s: node(s) {', '.join(stopped)} stopped "
+                "(SIGSTOP, or a debugger); the run was ended")
+    return f"no progress for {idle:.0f} s at t = {t_s:.1f} s: node 'plant' is alive but silent (hung)"
+
+
 def _stop_all(procs: dict[str, subprocess.Popen[bytes]], grace: float = 10.0) -> None:
-    """SIGINT every child (the recorder finishes its bag), then SIGKILL what is left."""
+    """SIGCONT every child (a stopped one would never see what follows), SIGINT each (the recorder
+    finishes its bag), then SIGKILL what is left."""
     order = sorted(procs, key=lambda n: n == "recorder")  # the recorder last
     for name in order:
         p = procs[name]
         if p.poll() is None:
+            p.send_signal(signal.SIGCONT)
             p.send_signal(signal.SIGINT)
     deadline = time.monotonic() + grace
     for p in procs.values():

@@ -162,3 +162,56 @@ def test_bag_check_recovers_a_killed_runs_bag(tmp_path):
     n = len(data["/plant/state"])
     assert n > 100
     assert sorted(ts for ts, _ in data["/plant/state"]) == [k * 100_000_000 for k in range(n)]
+
+
+@pytest.mark.ros
+def test_a_stopped_plant_is_named_and_every_child_goes(tmp_path):
+    """SIGSTOP the plant (multi layout): it owns every input timeout, so the runner watches /clock
+    itself, names the stopped node after input_timeout + 15 s, resumes it before stopping it, and
+    leaves no process and a readable bag."""
+    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
+    bag = tmp_path / "bag"
+    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
+    try:
+        _wait_for_steps(bag, 600_000, proc)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        plant = [c for c in children if "spacecraft_sim_nodes.plant" in " ".join(c.cmdline())]
+        assert plant, "the plant process was not found"
+        plant[0].suspend()
+        stopped_at = time.monotonic()
+        out, err = proc.communicate(timeout=90)
+        elapsed = time.monotonic() - stopped_at
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1, out + err
+    assert "node(s) 'plant'" in out and "stopped" in out, out
+    assert elapsed < 3.0 + 15.0 + 15.0  # the watchdog, plus shutdown
+    assert not _survivors(children)
+    data = read_bag(bag)
+    assert len(data["/plant/state"]) > 100
+
+
+@pytest.mark.ros
+def test_a_stopped_recorder_keeps_what_it_acknowledged(tmp_path):
+    """SIGSTOP the recorder: the plant stops acknowledging-bound and names it; the runner resumes the
+    recorder before asking it to stop, so the bag it finishes holds every step it acknowledged."""
+    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
+    bag = tmp_path / "bag"
+    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
+    try:
+        _wait_for_steps(bag, 600_000, proc)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        recorder = [c for c in children if "spacecraft_sim_nodes.recorder" in " ".join(c.cmdline())]
+        assert recorder, "the recorder process was not found"
+        recorder[0].suspend()
+        out, err = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1, out + err
+    assert "recorder" in out, out
+    assert not _survivors(children)
+    assert (bag / "metadata.yaml").exists()  # finished, not left for --recover
+    stamps = sorted(ts for ts, _ in read_bag(bag)["/plant/state"])
+    assert len(stamps) > 100 and stamps == [k * 100_000_000 for k in range(len(stamps))]
