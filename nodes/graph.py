@@ -156,31 +156,27 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             "wait_for_recorder": recording,
         }))
     else:
-        specs.append(
-        NodeSpec(
-            "plant",
-            "plant",
-            "PlantNode",
-            {
-                "inertia": inertia,
-                "q0": [float(x) for x in q0],
-                "omega0": [float(x) for x in omega0],
-                "step_ns": step_ns,
-                "substeps": scenario.integration_substeps,
-                "end_ns": end_ns,
-                "torque_sources": sorted(scenario.torques) or [""],
-                "torque_hold": scenario.plant["torque_hold"],
-                "input_timeout": scenario.plant["input_timeout"],
-                "min_clock_subscribers": 1 + int(recording),
-                "min_state_subscribers": len(scenario.torques) + len(scenario.sensors) + int(recording),
-                "wait_for_recorder": recording,
-                "command_lag_steps": (
-                    scenario.torques["magnetic_actuator"]["latency_steps"] if "magnetic_actuator" in scenario.torques else -1
-                ),
-            },
-        )
-        )
+        actuator = scenario.torques.get("magnetic_actuator")
+        lag = actuator["latency_steps"] if actuator is not None else -1
+        specs.append(NodeSpec("plant", "plant", "PlantNode", {
+            "inertia": inertia,
+            "q0": [float(x) for x in q0],
+            "omega0": [float(x) for x in omega0],
+            "step_ns": step_ns,
+            "substeps": scenario.integration_substeps,
+            "end_ns": end_ns,
+            "torque_sources": sorted(scenario.torques) or [""],
+            "torque_hold": scenario.plant["torque_hold"],
+            "input_timeout": scenario.plant["input_timeout"],
+            "min_clock_subscribers": 1 + int(recording),
+            "min_state_subscribers": len(scenario.torques) + len(scenario.sensors) + int(recording),
+            "wait_for_recorder": recording,
+            "command_lag_steps": lag,
+        }))
     if recording:
+        # recorder.windows: none -- the window messages are read (for the per-sample topics), not written
+        read_only = set(recorded_topics(scenario)) - {topics.CLOCK} if windowed(scenario) and \
+            scenario.recorder["windows"] == "none" else set()
         specs.append(
             NodeSpec(
                 "recorder",
@@ -189,8 +185,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                 {
                     "bag": str(bag),
                     "topics": [
-                        f"{t}:{ty}:{last}" + (":step" if step else "")
-                        + (":read" if windowed(scenario) and t != topics.CLOCK and scenario.recorder["windows"] == "none" else "")
+                        f"{t}:{ty}:{last}" + (":step" if step else "") + (":read" if t in read_only else "")
                         for t, (ty, last, step) in recorded_topics(scenario).items()
                     ],
                     "end_ns": end_ns,

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from spacecraft_sim.window import ENV_COLUMNS, STAGE_COLUMNS, TORQUE_COLUMNS  # noqa: F401  (the layouts)
+# The tables' columns are defined beside the physics that fills them: spacecraft_sim.window
+# (STAGE_COLUMNS, TORQUE_COLUMNS, ENV_COLUMNS).
 
 HEADER = 4
 @dataclass(frozen=True)
