@@ -78,6 +78,11 @@ def run_campaign(
         bags[name] = out / "bags" / name
         if not (bags[name] / "metadata.yaml").exists():
             todo[name] = path
+    if todo:
+        from spacecraft_sim.scenario import loads
+        from spacecraft_sim.torques import warm_up
+
+        warm_up(loads(yaml.safe_dump(data)))  # the pressure-torque tables, once, before the parallel runs
     jobs = jobs or max(1, os.cpu_count() or 1)
     env = dict(os.environ)
     env.pop("ROS_DOMAIN_ID", None)

@@ -263,6 +263,17 @@ def build_source(name: str, params: dict[str, Any]) -> TorqueSource:
     return builder(params)
 
 
+def warm_up(scenario: Any) -> None:
+    """Read (or build, ~10 s the first time on a machine) the tables the scenario's pressure torques
+    evaluate in batch, once: a campaign calls this before starting its runs, so that parallel runs
+    do not all build them at once on a new machine."""
+    probe = SimpleNamespace(sun_direction=np.array([[1.0, 0.0, 0.0]]), solar_pressure=np.array([1.0]),
+                            air_velocity=np.array([[-7.6e3, 0.0, 0.0]]), dynamic_pressure=np.array([1.0]))
+    for name in ("solar_pressure", "aerodynamic"):
+        if name in scenario.torques:
+            build_source(name, source_params(name, scenario)).batch(np.array([[1.0, 0.0, 0.0, 0.0]]), np.zeros((1, 3)), probe)
+
+
 def source_params(name: str, scenario: Any) -> dict[str, Any]:
     """The SI parameters of source ``name`` in a loaded scenario (what its node is given)."""
     cfg = dict(scenario.torques[name])
