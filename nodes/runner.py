@@ -121,7 +121,7 @@ def run(
     domain_id: int | None = None,
 ) -> RunResult:
     bag_s = str(bag) if bag is not None else None
-    if bag_s is not None and Path(bag_s).exists():
+    if bag_s is not None and Path(bag_s).exists() and (not Path(bag_s).is_dir() or any(Path(bag_s).iterdir())):
         raise FileExistsError(f"bag folder {bag_s} exists already; choose another --bag")
     specs = graph(scenario, bag_s)
     lease = domain.acquire(domain_id)
