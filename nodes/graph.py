@@ -79,10 +79,21 @@ def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
         for t in (topics.PLANT_STAGES, topics.PLANT_TRAJECTORY, topics.ENV_STAGES,
                   *(topics.torque_stages(s) for s in scenario.torques)):
             out[t] = (topics.WINDOW_TYPE, end, False)
+        # not lock-stepped here: the recorder acknowledges whole windows (WindowRecords)
+        out.update({t: (ty, last, False) for t, (ty, last, _step) in _closed_loop_topics(scenario).items()})
         return out
     out = {t: (ty, end, True) for t, ty in topics.TYPES.items()}
     for source in scenario.torques:
         out[topics.torque(source)] = (topics.TORQUE_TYPE, end, True)
+    out.update(_closed_loop_topics(scenario))
+    return out
+
+
+def _closed_loop_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
+    """The actuator's, the controller's and the sensors' topics (one message per exchange step,
+    or per sample step), in either exchange."""
+    end = scenario.end_ns
+    out = {}
     if "magnetic_actuator" in scenario.torques:
         out[topics.APPLIED_DIPOLE] = (topics.APPLIED_DIPOLE_TYPE, end, True)
     if scenario.controller is not None:
@@ -136,6 +147,8 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         specs.append(NodeSpec(f"torque_{source}", module, cls, params))
     for name in scenario.sensors:
         params = {"seed": scenario.seed, "step_ns": step_ns, **sensor_params(name, scenario)}
+        if windowed(scenario):
+            params.update(exchange="stages", integration_step_ns=scenario.integration_step_ns)
         specs.append(NodeSpec(f"sensor_{name}", f"sensor_{name}", SENSOR_NODES[name], params))
     if scenario.controller is not None and scenario.controller["type"] != "external":
         specs.append(NodeSpec("controller", "controller", "ControllerNode",

@@ -79,8 +79,10 @@ class RunResult:
                 extra = ""
                 if t in self.derived:
                     extra = "  (written from the windows)"
+                elif both and t not in self.sent:
+                    extra = "  (from a node outside the run)"  # e.g. --controller external
                 elif both:
-                    s = self.sent.get(t, 0)
+                    s = self.sent[t]
                     extra = f" / {s}" + ("" if s == self.counts[t] else "  MISMATCH")
                 lines.append(f"  {t:<{width}}  {self.counts[t]}{extra}")
         return "\n".join(lines)

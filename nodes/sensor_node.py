@@ -3,7 +3,9 @@ environment of that stamp, call one sensor model, publish the stamped measuremen
 
 Sensors see only ``/plant/state`` and ``/env/*``; they publish ``/sensors/<name>`` every
 ``every`` exchange steps (their rate), stamped with the step they sampled.  The plant does not
-wait for sensors; the controller and actuator chain does (``msgs_doc/``).
+wait for sensors; the controller and actuator chain does (``msgs_doc/``).  With the windowed
+exchange (``exchange: stages``) a sensor samples each converged window's ``/plant/trajectory`` and
+``/env/stages`` instead (``msgs_doc/topics/windows.md``).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, MagneticField, PointCloud2, PointField
 
 from spacecraft_sim.sensors.registry import build_sensor, published_vector
+from spacecraft_sim.window import env_at
 
 from . import topics
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
@@ -53,7 +56,8 @@ class SensorNode(SimNode):
     defaults: dict[str, Any] = {}
 
     def __init__(self, **kwargs: Any):
-        base = {"seed": 0, "step_ns": 100_000_000, **self.defaults}
+        base = {"seed": 0, "step_ns": 100_000_000, "exchange": "held", "integration_step_ns": 100_000_000,
+                **self.defaults}
         super().__init__(f"sensor_{self.sensor}", base, **kwargs)
         self.step_ns = int(self.param("step_ns"))
         params = {k: self.param(k) for k in self.defaults}
@@ -61,26 +65,71 @@ class SensorNode(SimNode):
         self.noise_std = float(params.get("noise_std", 0.0))
         self.topic = sensor_topic(self.sensor)
         self.pub = self.create_publisher(message_class(SENSOR_TYPES[self.sensor]), self.topic, DATA_QOS)
+        self.previous: tuple[float, np.ndarray] | None = None
+        if self.param("exchange") == "stages":
+            self._windowed()
+            return
         env_topics = tuple(dict.fromkeys(FIELD_TOPIC[f] for f in self.model.needs))  # may be empty
         self.inputs = StampedInputs((topics.STATE, *env_topics))
         self.create_subscription(Odometry, topics.STATE, lambda m: self.on_input(topics.STATE, m), DATA_QOS)
         for topic in env_topics:
             cls = message_class(topics.ENVIRONMENT_TOPICS[topic])
             self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
-        self.previous: tuple[float, np.ndarray] | None = None
+
+    # --- the windowed exchange: sample the converged trajectory (msgs_doc/topics/windows.md) ----
+    def _windowed(self) -> None:
+        from std_msgs.msg import Float64MultiArray
+
+        from .windows import unpack
+
+        self._unpack = unpack
+        self.h_ns = int(self.param("integration_step_ns"))
+        self.trajectories: dict[int, Any] = {}
+        self.env_windows: dict[int, Any] = {}
+        self.sampled = -1
+        self.create_subscription(Float64MultiArray, topics.PLANT_TRAJECTORY, self.on_trajectory, DATA_QOS)
+        self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_stages, DATA_QOS)
+
+    def on_trajectory(self, msg: Any) -> None:
+        w = self._unpack(msg)
+        if w.t0_ns > self.sampled:
+            self.trajectories[w.t0_ns] = w
+            self.sample_windows()
+
+    def on_env_stages(self, msg: Any) -> None:
+        w = self._unpack(msg)
+        if w.t0_ns > self.sampled:
+            self.env_windows[w.t0_ns] = w
+            self.sample_windows()
+
+    def sample_windows(self) -> None:
+        for t0 in sorted(self.trajectories):
+            if t0 not in self.env_windows:
+                return  # windows are sampled in order
+            traj, env = self.trajectories.pop(t0), self.env_windows.pop(t0)
+            rows = range(traj.steps) if traj.steps else range(1)
+            for i in rows:
+                t_ns = t0 + i * self.h_ns
+                if t_ns % self.step_ns:
+                    continue
+                self.sample(t_ns, traj.rows[i, :4], traj.rows[i, 4:], env_at(env.rows, 2 * i))
+            self.sampled = t0
+
+    def sample(self, t_ns: int, q: np.ndarray, omega: np.ndarray, env: Any) -> None:
+        """One sample of the sensor at ``t_ns`` (on its sample steps): read the model, publish."""
+        if (t_ns // self.step_ns) % self.model.every:
+            return
+        t = t_ns * 1e-9
+        reading = self.model.read(t, q, omega, env, self.previous)
+        self.previous = (t, q)
+        self.send(self.pub, self.message(t_ns, reading))
 
     def on_input(self, topic: str, msg: Any) -> None:
         self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)
         for t_ns, msgs in self.inputs.complete():
-            if (t_ns // self.step_ns) % self.model.every:
-                continue
             state = msgs[topics.STATE]
-            q = quat_from_msg(state.pose.pose.orientation)
-            t = t_ns * 1e-9
-            reading = self.model.read(t, q, vec(state.twist.twist.angular), environment_from_messages(msgs),
-                                      self.previous)
-            self.previous = (t, q)
-            self.send(self.pub, self.message(t_ns, reading))
+            self.sample(t_ns, quat_from_msg(state.pose.pose.orientation), vec(state.twist.twist.angular),
+                        environment_from_messages(msgs))
 
     def message(self, t_ns: int, reading: Any) -> Any:
         if self.model.kind == "transits":

@@ -6,7 +6,8 @@ torque at the step's start on ``/torque/magnetic_actuator`` (for the record).  O
 the others: the command on ``/control/dipole``.  Latency rule (``msgs_doc/topics/control_dipole.md``): the torque
 published for ``t_k`` uses the command stamped ``t_{k-1-latency_steps}`` (zero before the first),
 and the node waits for that command -- so an external controller's delay in wall time never
-changes the recorded values.
+changes the recorded values.  With the windowed exchange a window is one step: the node answers a
+window's passes with ``m x B`` at every stage once it holds the command in effect.
 """
 
 from __future__ import annotations
@@ -41,11 +42,34 @@ class MagneticActuatorNode(TorqueNode):
         self.dipole_pub = self.create_publisher(Vector3Stamped, topics.APPLIED_DIPOLE, DATA_QOS)
         self.commands: dict[int, np.ndarray] = {}
         self.held: list[tuple[int, dict[str, Any]]] = []
+        self.windowed = self.param("exchange") == "stages"
+        self.applied_ns = -1
         self.create_subscription(Vector3Stamped, topics.DIPOLE_COMMAND, self.on_command, DATA_QOS)
+
+    def window_inputs(self, t0_ns: int) -> dict[str, Any] | None:
+        """The windowed exchange: the dipole held over the window at ``t0_ns`` (a window is one
+        exchange step), by the same latency rule; published once a window on /actuator/dipole."""
+        t_cmd = t0_ns - self.lag_ns
+        if t_cmd >= 0 and t_cmd not in self.commands:
+            return None  # wait for the command in effect
+        dipole = self.actuator.saturate(self.commands[t_cmd] if t_cmd >= 0 else np.zeros(3))
+        if t0_ns > self.applied_ns:
+            self.applied_ns = t0_ns
+            applied = Vector3Stamped()
+            set_stamp(applied.header.stamp, t0_ns)
+            applied.header.frame_id = "body"
+            set_vec(applied.vector, dipole)
+            self.send(self.dipole_pub, applied)
+            for old in [t for t in self.commands if t < t_cmd]:
+                del self.commands[old]
+        return {"dipole": dipole}
 
     def on_command(self, msg: Vector3Stamped) -> None:
         self.commands[stamp_ns(msg.header.stamp)] = vec(msg.vector)
-        self.release()
+        if self.windowed:
+            self.answer()
+        else:
+            self.release()
 
     def on_input(self, topic: str, msg: Any) -> None:
         self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)

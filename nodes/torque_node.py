@@ -96,14 +96,21 @@ class TorqueNode(SimNode):
             self.stage_windows[(w.t0_ns, w.pass_index)] = w
             self.answer()
 
+    def window_inputs(self, t0_ns: int) -> dict[str, Any] | None:
+        """More inputs of the window at ``t0_ns`` (None: not yet here; the magnetic actuator's dipole)."""
+        return {}
+
     def answer(self) -> None:
         for key in sorted(self.stage_windows):
             env = self.env_windows.get(key[0])
-            if env is None:
+            extra = self.window_inputs(key[0]) if env is not None else None
+            if env is None or extra is None:
                 continue
             w = self.stage_windows.pop(key)
             states = w.rows
-            torque = self.model.batch(states[:, :4], states[:, 4:], env.take(stage_grid(w.steps)))
+            stage_env = env.take(stage_grid(w.steps))
+            stage_env.__dict__.update(extra)
+            torque = self.model.batch(states[:, :4], states[:, 4:], stage_env)
             self.send(self.pub, self._pack(w.t0_ns, w.pass_index, w.steps, torque, TORQUE_COLUMNS))
             self.answered = max(self.answered, key)
         for t0 in [t for t in self.env_windows if t < self.answered[0]]:

@@ -447,11 +447,6 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
         h = d["integration_step"] if d["integration_step"] is not None else d["step"]
         if round(h * 1e9) % 2:
             raise ScenarioError("integration_step", "with plant.exchange: stages, a whole even number of ns")
-        for key in ("magnetic_actuator",):
-            if key in d["torques"]:
-                raise ScenarioError("plant.exchange", "stages: open-loop scenarios only so far (no magnetic_actuator)")
-        if d["sensors"]:
-            raise ScenarioError("plant.exchange", "stages: no sensors yet (they sample the per-step state)")
         rec = d["recorder"]["record_step"]
         if rec is not None:
             n = rec / h

@@ -69,7 +69,7 @@ def simulate(scenario: Scenario, sources: Iterable[str] | None = None, controlle
     run here (``ValueError``).
     """
     if scenario.plant.get("exchange") == "stages":
-        return simulate_windowed(scenario, scenario.step, sources, scenario.plant["tolerance"])
+        return simulate_windowed(scenario, scenario.step, sources, scenario.plant["tolerance"], controller)
     names = sorted(scenario.torques if sources is None else sources)
     models = {n: build_source(n, source_params(n, scenario)) for n in names}
     exchanged = exchanged_sources(names)
@@ -151,16 +151,18 @@ class WindowedTrajectory(Trajectory):
 
 
 def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] | None = None,
-                      tolerance: float = 1e-12) -> WindowedTrajectory:
+                      tolerance: float = 1e-12, controller: str | None = None) -> WindowedTrajectory:
     """The windowed exchange (:mod:`spacecraft_sim.window`) in one plain loop: windows of ``window``
     seconds (a whole number of integration steps), every torque at every RK4 stage, recorded at every
-    integration step.  Open loop only (a controller bounds the window by its step: not yet here)."""
+    integration step, and a final zero-step window (the torques of the final state).
+
+    In closed loop (a magnetic actuator and a built-in controller) a window is one exchange step: the
+    actuator holds the command in effect by the latency rule over the window, and once the window has
+    converged the sensors sample its state and the controller commands, as in the graph."""
     from .environment import HalfStepEnvironment
-    from .window import EnvRows, WindowedPlant, env_rows
+    from .window import EnvRows, WindowedPlant, env_at, env_rows
 
     names = sorted(scenario.torques if sources is None else sources)
-    if "magnetic_actuator" in names:
-        raise ValueError("the windowed plain loop runs open-loop scenarios only (no magnetic_actuator)")
     models = [build_source(n, source_params(n, scenario)) for n in names]
     h_ns = scenario.step_ns // scenario.integration_substeps
     m = round(window * 1e9 / h_ns)
@@ -171,21 +173,50 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
     plant = WindowedPlant(scenario.spacecraft["inertia"], q0, omega0, h_ns, m, tolerance)
     envs = HalfStepEnvironment(environment_model(scenario), h_ns)
 
+    actuator, lag = None, 0
+    if "magnetic_actuator" in names:
+        actuator = actuator_from_params(source_params("magnetic_actuator", scenario))
+        lag = 1 + actuator.latency_steps
+        if m * h_ns != scenario.step_ns:
+            raise ValueError("with a magnetic actuator a window is one exchange step (the command's hold)")
+    kind = controller or (scenario.controller or {}).get("type")
+    if actuator is not None and kind == "external":
+        raise ValueError("the plain loop runs built-in controllers only (kalman, simple); not 'external'")
+    sensors = {s: build_sensor(s, sensor_params(s, scenario), scenario.seed, scenario.step) for s in sorted(scenario.sensors)}
+    previous: dict[str, tuple[float, np.ndarray] | None] = {s: None for s in sensors}
+    ctrl = None
+    if actuator is not None and kind is not None:
+        from .control.from_scenario import build_controller
+
+        ctrl = build_controller(scenario, kind)
+    n_ex = scenario.steps
+    commands = np.zeros((n_ex + 1, 3)) if ctrl is not None else None
+    dipoles = np.zeros((n_ex + 1, 3)) if actuator is not None else None
+    readings: dict[str, dict[int, tuple[float, float, float]]] = {s: {} for s in sensors}
+
     qs = np.empty((n_steps + 1, 4))
     ws = np.empty((n_steps + 1, 3))
     taus = {n: np.zeros((n_steps + 1, 3)) for n in names}
     qs[0], ws[0] = plant.x[:4], plant.x[4:]
     passes = windows = 0
-    while plant.steps_done < n_steps:
+    while True:
         first = plant.steps_done
         steps = min(m, n_steps - first)
+        t0_ns = first * h_ns
         last: dict[str, np.ndarray] = {}
-
         # What /env/stages carries for this window, and what a torque node reads from it.
-        window_env = EnvRows(env_rows(envs.take(2 * first + np.arange(2 * steps + 1))))
+        rows = env_rows(envs.take(2 * first + np.arange(2 * steps + 1)))
+        window_env = EnvRows(rows)
+        extra = {}
+        if actuator is not None and dipoles is not None:
+            k0 = t0_ns // scenario.step_ns
+            cmd = commands[k0 - lag] if commands is not None and k0 - lag >= 0 else np.zeros(3)
+            dipoles[k0] = actuator.saturate(cmd)
+            extra["dipole"] = dipoles[k0]
 
         def evaluate(grid: np.ndarray, states: np.ndarray) -> np.ndarray:
             env = window_env.take(grid)
+            env.__dict__.update(extra)
             total = np.zeros((len(grid), 3))
             for name, model in zip(names, models):
                 last[name] = model.batch(states[:, :4], states[:, 4:], env)
@@ -195,14 +226,31 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
         res = plant.window(evaluate, steps)
         passes += res.passes
         windows += 1
-        qs[first + 1:first + steps + 1] = res.states[1:, :4]
-        ws[first + 1:first + steps + 1] = res.states[1:, 4:]
+        if steps:
+            qs[first + 1:first + steps + 1] = res.states[1:, :4]
+            ws[first + 1:first + steps + 1] = res.states[1:, 4:]
         for name in names:
-            taus[name][first:first + steps] = last[name].reshape(steps, 4, 3)[:, 0]
-    if names:  # the torques at the final state (the graph's last, zero-step window)
-        env = EnvRows(env_rows(envs.take(np.array([2 * n_steps]))))
-        x = plant.x[None, :]
-        for name, model in zip(names, models):
-            taus[name][n_steps] = model.batch(x[:, :4], x[:, 4:], env)[0]
+            taus[name][first:first + max(steps, 1)] = last[name].reshape(-1, 4, 3)[:, 0] if steps else last[name][:1]
+        for i in range(steps) if steps else range(1):  # the sensors sample the converged window
+            t_ns = t0_ns + i * h_ns
+            if t_ns % scenario.step_ns:
+                continue
+            k = t_ns // scenario.step_ns
+            x, env = res.states[i], env_at(rows, 2 * i)
+            for s, model in sensors.items():
+                if k % model.every:
+                    continue
+                reading = model.read(t_ns * 1e-9, x[:4], x[4:], env, previous[s])
+                previous[s] = (t_ns * 1e-9, x[:4])
+                values = published_vector(model, reading)
+                if values is not None:
+                    readings[s][k] = values
+            if ctrl is not None and commands is not None:
+                h = readings["spinner_horizon"].get(k) if k % sensors["spinner_horizon"].every == 0 else None
+                meas = {"roll": h[0] if h is not None else None, "b_body": np.array(readings["magnetometer"][k]),
+                        "omega_body": np.array(readings["gyro"][k])}
+                commands[k] = ctrl.step(t_ns * 1e-9, meas)
+        if steps == 0:
+            break
     t = np.arange(n_steps + 1) * (h_ns * 1e-9)
-    return WindowedTrajectory(t, qs, ws, taus, passes=passes, windows=windows)
+    return WindowedTrajectory(t, qs, ws, taus, commands, dipoles, readings, passes=passes, windows=windows)

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 from numba import njit
@@ -234,3 +235,9 @@ def env_rows(sample: object) -> np.ndarray:
     return np.column_stack([
         s.r, s.v, s.b_eci, s.sun_direction, s.solar_pressure, s.air_velocity, s.dynamic_pressure,  # type: ignore[attr-defined]
     ])
+
+
+def env_at(rows: np.ndarray, j: int) -> SimpleNamespace:
+    """The environment of one half-step grid row of ``/env/stages`` (``j``), as a sensor reads it."""
+    return SimpleNamespace(**{name: rows[j, col] if name in ("solar_pressure", "dynamic_pressure") else rows[j, col:col + 3]
+                              for name, col in ENV_FIELDS.items()})

@@ -70,3 +70,34 @@ def test_recorded_values_do_not_change_with_the_window(tmp_path):
     (t1, q1, w1), (t30, q30, w30) = runs["1 s"], runs["30 s"]
     assert list(t1) == list(t30) == [k * 500_000_000 for k in range(121)]  # the record step
     assert np.max(np.abs(q1 - q30)) < 1e-13 and np.max(np.abs(w1 - w30)) < 1e-15
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("layout", ["single", "multi"])
+def test_windowed_closed_loop_is_the_plain_loop_to_the_bit(tmp_path, layout):
+    """The spinner's magnetic control on the windowed exchange (a window is one 0.5 s control step):
+    sensors sample each converged window, the controller commands, the actuator holds the command in
+    effect over its window -- the recorded run equals the windowed plain loop to the bit."""
+    import yaml
+
+    from .conftest import ROOT
+
+    d = yaml.safe_load((ROOT / "scenarios" / "spinner_magnetic_control.yaml").read_text())
+    d["duration"] = "120 s"
+    d.setdefault("plant", {})["exchange"] = "stages"
+    path = tmp_path / "spinner.yaml"
+    path.write_text(yaml.safe_dump(d))
+    bag = tmp_path / "bag"
+    res = cli("run", str(path), "--bag", str(bag), "--layout", layout, "--no-progress")
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "MISMATCH" not in res.stdout
+    data = read_bag(bag)
+    ref = simulate(sc.load(path))
+    _t, q, w = _states(data)
+    assert len(q) == 481 and np.array_equal(q, ref.q) and np.array_equal(w, ref.omega)
+    vec = lambda msgs: np.array([[m.vector.x, m.vector.y, m.vector.z] for _, m in msgs])  # noqa: E731
+    assert np.array_equal(vec(data["/control/dipole"]), ref.commands)
+    assert np.array_equal(vec(data["/actuator/dipole"]), ref.dipoles)
+    assert np.any(ref.dipoles != 0.0)  # the loop is closed: the coils act
+    tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data["/torque/magnetic_actuator"]])
+    assert np.array_equal(tau, ref.torques["magnetic_actuator"])
