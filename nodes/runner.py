@@ -16,6 +16,7 @@ from __future__ import annotations
 import ctypes
 import importlib
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -306,6 +307,8 @@ def _run_multi(
                         continue
                     ok, code = False, 1
                     message = _last_error(logs["recorder"]) or f"recorder exited with code {rec.returncode}"
+                    if bag:
+                        message += f" (the bag may be unfinished: spacecraft-sim bag check {bag} --recover)"
                     break
         wall = time.monotonic() - t0
     finally:
@@ -325,7 +328,8 @@ def _run_multi(
     for name, path in logs.items():
         if name != "recorder":
             sent.update(_sent_counts(path))
-    stepping = _stepping_time(logs["plant"])
+    stepping = _stepping_time(logs["plant"]) if "plant" in logs else None
+    shutil.rmtree(workdir, ignore_errors=True)  # params files and logs: read above
     if ok and stepping is not None:
         wall = stepping  # as in one process: from the start of the first step to the last, start-up excluded
     return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, sent, code)

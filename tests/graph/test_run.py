@@ -103,3 +103,22 @@ def test_a_state_that_stops_being_finite_stops_the_run_naming_why(tmp_path, exch
     assert res.returncode == 1, res.stdout + res.stderr
     assert "plant: the attitude state stopped being finite at t = " in res.stdout, res.stdout
     assert "Traceback" not in res.stdout + res.stderr
+
+
+@pytest.mark.ros
+def test_the_multi_layout_leaves_no_work_folder(tmp_path):
+    """The params files and logs of one process per node go with the run (only the shared domain
+    leases stay in the temporary directory)."""
+    import os
+    import subprocess
+    import sys
+
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    env = dict(os.environ, TMPDIR=str(tmp))
+    env.pop("ROS_DOMAIN_ID", None)
+    path = short_scenario(tmp_path, "2 s")
+    res = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--layout", "multi",
+                          "--no-bag", "--no-progress"], capture_output=True, text=True, timeout=300, env=env)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert sorted(p.name for p in tmp.iterdir()) == ["spacecraft_sim-domains"]
