@@ -29,6 +29,7 @@ from pathlib import Path
 NODE_MODULES = {
     "environment": "environment",
     "plant": "plant",
+    "plant_windowed": "plant_windowed",  # the plant of plant.exchange: stages (node name "plant")
     "recorder": "recorder",
     "torque_residual_magnetic": "torque_residual_magnetic",
     "torque_eddy_current": "torque_eddy_current",
@@ -289,7 +290,7 @@ def _main(argv: list[str] | None = None) -> int:
         scenario = _load(args.scenario)
         _end_start_up()
         for spec in graph(scenario, "BAG"):
-            print(f"# spacecraft-sim node {spec.name} --ros-args --params-file {spec.name}.yaml")
+            print(f"# spacecraft-sim node {spec.module} --ros-args --params-file {spec.name}.yaml")
             print(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}, sort_keys=False))
         return 0
     if args.command == "node":
