@@ -56,6 +56,17 @@ def read_bag(path: Path) -> dict[str, list]:
     return out
 
 
+def recorded_states(data: dict[str, list]):
+    """``/plant/state`` of a read bag: stamps (ns), quaternions (w, x, y, z) and body rates."""
+    import numpy as np
+
+    msgs = data["/plant/state"]
+    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                   m.pose.pose.orientation.z] for _, m in msgs])
+    w = np.array([[m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z] for _, m in msgs])
+    return np.array([ts for ts, _ in msgs]), q, w
+
+
 @pytest.fixture
 def scenario_file(tmp_path):
     return short_scenario(tmp_path)

@@ -60,6 +60,28 @@ def _wait_for_steps(bag, minimum, proc, timeout=60.0):
     )
 
 
+def _fault_in_a_multi_run(tmp_path, process: str, fault: str):
+    """Start a 45-min multi-layout run (input timeout 3 s), wait for its bag to grow, then ``fault``
+    (a psutil method: kill, suspend) the child whose command line holds ``process``.  Returns the
+    runner's exit code, output, the seconds from the fault to its end, its children and the bag."""
+    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
+    bag = tmp_path / "bag"
+    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
+    try:
+        _wait_for_steps(bag, 600_000, proc)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        victims = [c for c in children if process in " ".join(c.cmdline())]
+        assert victims, f"the {process} process was not found"
+        getattr(victims[0], fault)()
+        faulted_at = time.monotonic()
+        out, err = proc.communicate(timeout=90)
+        elapsed = time.monotonic() - faulted_at
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    return proc.returncode, out + err, elapsed, children, bag
+
+
 @pytest.mark.ros
 @pytest.mark.parametrize("layout,sig", [("single", signal.SIGINT), ("multi", signal.SIGINT), ("multi", signal.SIGTERM)])
 def test_signal_finishes_the_bag_and_leaves_no_process(tmp_path, layout, sig):
@@ -92,23 +114,8 @@ def test_signal_finishes_the_bag_and_leaves_no_process(tmp_path, layout, sig):
 def test_faulty_torque_node_stops_the_run_naming_it(tmp_path, node, fault):
     """A torque node that dies (SIGKILL) or hangs (SIGSTOP): the runner exits within the input
     timeout naming it, no process survives, and the bag holds every step before the fault."""
-    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
-    bag = tmp_path / "bag"
-    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
-    try:
-        _wait_for_steps(bag, 600_000, proc)
-        me = psutil.Process(proc.pid)
-        children = me.children(recursive=True)
-        victims = [c for c in children if node in " ".join(c.cmdline())]
-        assert victims, f"the {node} process was not found"
-        getattr(victims[0], fault)()
-        faulted_at = time.monotonic()
-        out, err = proc.communicate(timeout=60)
-        elapsed = time.monotonic() - faulted_at
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 1
+    code, out, elapsed, children, bag = _fault_in_a_multi_run(tmp_path, node, fault)
+    assert code == 1, out
     assert node in out
     assert elapsed < 3.0 + 15.0  # the input timeout plus shutdown
     assert not _survivors(children)
@@ -169,22 +176,8 @@ def test_a_stopped_plant_is_named_and_every_child_goes(tmp_path):
     """SIGSTOP the plant (multi layout): it owns every input timeout, so the runner watches /clock
     itself, names the stopped node after input_timeout + 15 s, resumes it before stopping it, and
     leaves no process and a readable bag."""
-    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
-    bag = tmp_path / "bag"
-    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
-    try:
-        _wait_for_steps(bag, 600_000, proc)
-        children = psutil.Process(proc.pid).children(recursive=True)
-        plant = [c for c in children if "spacecraft_sim_nodes.plant" in " ".join(c.cmdline())]
-        assert plant, "the plant process was not found"
-        plant[0].suspend()
-        stopped_at = time.monotonic()
-        out, err = proc.communicate(timeout=90)
-        elapsed = time.monotonic() - stopped_at
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 1, out + err
+    code, out, elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.plant", "suspend")
+    assert code == 1, out
     assert "node(s) 'plant'" in out and "stopped" in out, out
     assert elapsed < 3.0 + 15.0 + 15.0  # the watchdog, plus shutdown
     assert not _survivors(children)
@@ -196,20 +189,8 @@ def test_a_stopped_plant_is_named_and_every_child_goes(tmp_path):
 def test_a_stopped_recorder_keeps_what_it_acknowledged(tmp_path):
     """SIGSTOP the recorder: the plant stops acknowledging-bound and names it; the runner resumes the
     recorder before asking it to stop, so the bag it finishes holds every step it acknowledged."""
-    path = short_scenario(tmp_path, "45 min", plant__input_timeout="3 s")
-    bag = tmp_path / "bag"
-    proc = _start(["run", str(path), "--bag", str(bag), "--layout", "multi", "--no-progress"], tmp_path)
-    try:
-        _wait_for_steps(bag, 600_000, proc)
-        children = psutil.Process(proc.pid).children(recursive=True)
-        recorder = [c for c in children if "spacecraft_sim_nodes.recorder" in " ".join(c.cmdline())]
-        assert recorder, "the recorder process was not found"
-        recorder[0].suspend()
-        out, err = proc.communicate(timeout=90)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 1, out + err
+    code, out, _elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.recorder", "suspend")
+    assert code == 1, out
     assert "recorder" in out, out
     assert not _survivors(children)
     assert (bag / "metadata.yaml").exists()  # finished, not left for --recover

@@ -8,7 +8,7 @@ import pytest
 from spacecraft_sim import scenario as sc
 from spacecraft_sim.simulate import simulate
 
-from .conftest import cli, read_bag, short_scenario
+from .conftest import cli, read_bag, recorded_states, short_scenario
 
 EXPECTED_TOPICS = {
     "/clock", "/plant/state", "/env/orbit", "/env/magnetic_field", "/env/sun_direction",
@@ -16,15 +16,6 @@ EXPECTED_TOPICS = {
     "/torque/residual_magnetic", "/torque/eddy_current", "/torque/gravity_gradient",
     "/torque/solar_pressure", "/torque/aerodynamic",
 }
-
-
-def _state_arrays(bag):
-    msgs = bag["/plant/state"]
-    t = np.array([ts for ts, _ in msgs]) * 1e-9
-    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
-                   m.pose.pose.orientation.z] for _, m in msgs])
-    w = np.array([[m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z] for _, m in msgs])
-    return t, q, w
 
 
 @pytest.mark.ros
@@ -45,8 +36,8 @@ def test_bag_holds_one_message_per_step_and_equals_the_plain_loop(tmp_path, layo
         assert stamps == [k * 100_000_000 for k in range(201)], topic  # one per step, t_0 .. t_200
     # The recorded trajectory is the plain loop's, to the bit: same functions, same inputs.
     ref = simulate(sc.load(path))
-    t, q, w = _state_arrays(data)
-    assert np.allclose(t, ref.t, rtol=0, atol=1e-9)
+    stamps, q, w = recorded_states(data)
+    assert np.allclose(stamps * 1e-9, ref.t, rtol=0, atol=1e-9)
     assert np.max(np.abs(q - ref.q)) == 0.0
     assert np.max(np.abs(w - ref.omega)) == 0.0
     for source in ref.torques:  # all five of seed 000's torques, each with one message per step
@@ -70,7 +61,7 @@ def test_untorqued_run_conserves_momentum_in_the_bag(tmp_path):
     inertia = s.spacecraft["inertia"]
     from spacecraft_sim import quaternion as quat
 
-    _, q, w = _state_arrays(read_bag(bag))
+    _, q, w = recorded_states(read_bag(bag))
     h = np.array([quat.rotate(qi, inertia @ wi) for qi, wi in zip(q, w)])
     e = 0.5 * np.einsum("ni,ij,nj->n", w, inertia, w)
     assert len(h) == 1201

@@ -9,7 +9,7 @@ import pytest
 from spacecraft_sim import scenario as sc
 from spacecraft_sim.simulate import simulate
 
-from .conftest import cli, read_bag, short_scenario
+from .conftest import cli, read_bag, recorded_states, short_scenario
 
 CHEAP = {"eddy_current": None, "gravity_gradient": None, "residual_magnetic": None}
 
@@ -25,14 +25,6 @@ def _windowed(tmp_path, window: str, duration: str = "60 s", name: str = "w", **
     return out
 
 
-def _states(data):
-    msgs = data["/plant/state"]
-    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
-                   m.pose.pose.orientation.z] for _, m in msgs])
-    w = np.array([[m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z] for _, m in msgs])
-    return np.array([t for t, _ in msgs]), q, w
-
-
 @pytest.mark.ros
 @pytest.mark.parametrize("layout", ["single", "multi"])
 def test_windowed_bag_is_the_plain_loop_to_the_bit(tmp_path, layout):
@@ -43,7 +35,7 @@ def test_windowed_bag_is_the_plain_loop_to_the_bit(tmp_path, layout):
     assert "MISMATCH" not in res.stdout and "(written from the windows)" in res.stdout
     data = read_bag(bag)
     ref = simulate(sc.load(path))
-    t, q, w = _states(data)
+    t, q, w = recorded_states(data)
     assert list(t) == [k * 100_000_000 for k in range(601)]  # every integration step, t_0 .. t_N
     assert np.array_equal(q, ref.q) and np.array_equal(w, ref.omega)
     for source in CHEAP:
@@ -66,7 +58,7 @@ def test_recorded_values_do_not_change_with_the_window(tmp_path):
         assert res.returncode == 0, res.stdout + res.stderr
         data = read_bag(bag)
         assert ("/plant/stages" in data) == (windows == "all")  # recorder.windows: none leaves them out
-        runs[window] = _states(data)
+        runs[window] = recorded_states(data)
     (t1, q1, w1), (t30, q30, w30) = runs["1 s"], runs["30 s"]
     assert list(t1) == list(t30) == [k * 500_000_000 for k in range(121)]  # the record step
     assert np.max(np.abs(q1 - q30)) < 1e-13 and np.max(np.abs(w1 - w30)) < 1e-15
@@ -93,7 +85,7 @@ def test_windowed_closed_loop_is_the_plain_loop_to_the_bit(tmp_path, layout):
     assert "MISMATCH" not in res.stdout
     data = read_bag(bag)
     ref = simulate(sc.load(path))
-    _t, q, w = _states(data)
+    _t, q, w = recorded_states(data)
     assert len(q) == 481 and np.array_equal(q, ref.q) and np.array_equal(w, ref.omega)
     vec = lambda msgs: np.array([[m.vector.x, m.vector.y, m.vector.z] for _, m in msgs])  # noqa: E731
     assert np.array_equal(vec(data["/control/dipole"]), ref.commands)
