@@ -17,13 +17,16 @@ import sys
 from typing import Any
 
 import numpy as np
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim.bag.writer import BagWriter
 
 from . import topics
 from .common import DATA_QOS, QOS_DICT, SimNode, message_class, set_stamp
 from .main import run_node
+from .windows import unpack
 
 DEFAULTS: dict[str, Any] = {
     "bag": "bag",
@@ -181,11 +184,6 @@ class WindowRecords:
         self.next_t0 = 0
 
     def on_window(self, topic: str, data: bytes) -> None:
-        from rclpy.serialization import deserialize_message
-        from std_msgs.msg import Float64MultiArray
-
-        from .windows import unpack
-
         w = unpack(deserialize_message(data, Float64MultiArray))
         if topic in self.rec.counts:  # recorder.windows: all
             self.rec.writer.write(topic, data, w.t0_ns)

@@ -55,11 +55,7 @@ class MagneticActuatorNode(TorqueNode):
         dipole = self.actuator.saturate(self.commands[t_cmd] if t_cmd >= 0 else np.zeros(3))
         if t0_ns > self.applied_ns:
             self.applied_ns = t0_ns
-            applied = Vector3Stamped()
-            set_stamp(applied.header.stamp, t0_ns)
-            applied.header.frame_id = "body"
-            set_vec(applied.vector, dipole)
-            self.send(self.dipole_pub, applied)
+            self.publish_applied(t0_ns, dipole)
             for old in [t for t in self.commands if t < t_cmd]:
                 del self.commands[old]
         return {"dipole": dipole}
@@ -85,12 +81,16 @@ class MagneticActuatorNode(TorqueNode):
             self.held.pop(0)
             command = self.commands.pop(t_cmd, np.zeros(3)) if t_cmd >= 0 else np.zeros(3)
             dipole = self.actuator.saturate(command)
-            applied = Vector3Stamped()
-            set_stamp(applied.header.stamp, t_ns)
-            applied.header.frame_id = "body"
-            set_vec(applied.vector, dipole)
-            self.send(self.dipole_pub, applied)
+            self.publish_applied(t_ns, dipole)
             self.publish_torque(t_ns, msgs, dipole=dipole)
+
+    def publish_applied(self, t_ns: int, dipole: np.ndarray) -> None:
+        """``/actuator/dipole``: the dipole held in the body over the step (or window) from ``t_ns``."""
+        applied = Vector3Stamped()
+        set_stamp(applied.header.stamp, t_ns)
+        applied.header.frame_id = "body"
+        set_vec(applied.vector, dipole)
+        self.send(self.dipole_pub, applied)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -59,6 +59,61 @@ def environment_model(scenario: Scenario) -> EnvironmentModel:
     )
 
 
+class _Loop:
+    """The sensors, the controller and the actuator's latency rule of a plain-loop run, as the
+    graph's sensor, controller and actuator nodes run them (both exchanges share this)."""
+
+    def __init__(self, scenario: Scenario, names: list[str], controller: str | None) -> None:
+        self.actuator = None
+        self.lag = 0
+        if "magnetic_actuator" in names:
+            self.actuator = actuator_from_params(source_params("magnetic_actuator", scenario))
+            self.lag = 1 + self.actuator.latency_steps
+        kind = controller or (scenario.controller or {}).get("type")
+        closed = self.actuator is not None and kind is not None
+        if closed and kind == "external":
+            raise ValueError("the plain loop runs built-in controllers only (kalman, simple); not 'external'")
+        self.sensors = {s: build_sensor(s, sensor_params(s, scenario), scenario.seed, scenario.step)
+                        for s in sorted(scenario.sensors)}
+        self.previous: dict[str, tuple[float, np.ndarray] | None] = {s: None for s in self.sensors}
+        self.readings: dict[str, dict[int, tuple[float, float, float]]] = {s: {} for s in self.sensors}
+        self.ctrl = None
+        if closed:
+            from .control.from_scenario import build_controller
+
+            missing = [s for s in CONTROL_SENSORS if s not in self.sensors]
+            if missing:
+                raise ValueError(f"the controller needs the sensors {', '.join(missing)}")
+            self.ctrl = build_controller(scenario, kind)
+        n = scenario.steps
+        self.commands = np.zeros((n + 1, 3)) if closed else None
+        self.dipoles = np.zeros((n + 1, 3)) if self.actuator is not None else None
+
+    def sample(self, k: int, t: float, x: np.ndarray, env: object) -> None:
+        """Exchange step ``k`` at ``t`` s: the sensors due read the state ``x``, the controller commands."""
+        for s, model in self.sensors.items():
+            if k % model.every:
+                continue
+            reading = model.read(t, x[:4], x[4:], env, self.previous[s])
+            self.previous[s] = (t, x[:4].copy())
+            values = published_vector(model, reading)
+            if values is not None:
+                self.readings[s][k] = values
+        if self.ctrl is not None and self.commands is not None:
+            r = self.readings
+            h = r["spinner_horizon"].get(k) if k % self.sensors["spinner_horizon"].every == 0 else None
+            meas = {"roll": h[0] if h is not None else None, "b_body": np.array(r["magnetometer"][k]),
+                    "omega_body": np.array(r["gyro"][k])}
+            self.commands[k] = self.ctrl.step(t, meas)
+
+    def applied(self, k: int) -> np.ndarray:
+        """The dipole held over exchange step ``k``: the command stamped ``t_{k-1-latency}``, saturated."""
+        assert self.actuator is not None and self.dipoles is not None
+        cmd = self.commands[k - self.lag] if self.commands is not None and k - self.lag >= 0 else np.zeros(3)
+        self.dipoles[k] = self.actuator.saturate(cmd)
+        return self.dipoles[k]
+
+
 def simulate(scenario: Scenario, sources: Iterable[str] | None = None, controller: str | None = None) -> Trajectory:
     """Integrate ``scenario`` with its torque sources (or the named subset) and return every step.
 
@@ -79,68 +134,26 @@ def simulate(scenario: Scenario, sources: Iterable[str] | None = None, controlle
     envs = EnvironmentBatches(environment_model(scenario), scenario.step_ns)
     n_steps = scenario.steps
 
-    actuator = None
-    lag = 0
-    if "magnetic_actuator" in names:
-        params = source_params("magnetic_actuator", scenario)
-        actuator = actuator_from_params(params)
-        lag = 1 + actuator.latency_steps
-    kind = controller or (scenario.controller or {}).get("type")
-    closed = actuator is not None and kind is not None
-    if closed and kind == "external":
-        raise ValueError("the plain loop runs built-in controllers only (kalman, simple); not 'external'")
-    sensor_names = sorted(scenario.sensors)
-    sensors = {s: build_sensor(s, sensor_params(s, scenario), scenario.seed, scenario.step) for s in sensor_names}
-    previous: dict[str, tuple[float, np.ndarray] | None] = {s: None for s in sensor_names}
-    ctrl = None
-    if closed:
-        from .control.from_scenario import build_controller
-
-        missing = [s for s in CONTROL_SENSORS if s not in sensors]
-        if missing:
-            raise ValueError(f"the controller needs the sensors {', '.join(missing)}")
-        ctrl = build_controller(scenario, kind)
-
+    loop = _Loop(scenario, names, controller)
     qs = np.empty((n_steps + 1, 4))
     ws = np.empty((n_steps + 1, 3))
     taus = {n: np.empty((n_steps + 1, 3)) for n in names}
-    commands = np.zeros((n_steps + 1, 3)) if closed else None
-    dipoles = np.zeros((n_steps + 1, 3)) if actuator is not None else None
-    readings: dict[str, dict[int, tuple[float, float, float]]] = {s: {} for s in sensor_names}
     for k in range(n_steps + 1):
         env = envs.at(k)
         x = plant.x
         qs[k], ws[k] = x[:4], x[4:]
-        t = k * scenario.step_ns * 1e-9
-        for s, model in sensors.items():
-            if k % model.every:
-                continue
-            reading = model.read(t, x[:4], x[4:], env, previous[s])
-            previous[s] = (t, x[:4].copy())
-            values = published_vector(model, reading)
-            if values is not None:
-                readings[s][k] = values
-        if ctrl is not None and commands is not None:
-            h = readings["spinner_horizon"].get(k) if k % sensors["spinner_horizon"].every == 0 else None
-            meas = {
-                "roll": h[0] if h is not None else None,
-                "b_body": np.array(readings["magnetometer"][k]),
-                "omega_body": np.array(readings["gyro"][k]),
-            }
-            commands[k] = ctrl.step(t, meas)
+        loop.sample(k, k * scenario.step_ns * 1e-9, x, env)
         held = None
-        if actuator is not None and dipoles is not None:
-            cmd = commands[k - lag] if commands is not None and k - lag >= 0 else np.zeros(3)
-            dipoles[k] = actuator.saturate(cmd)
-            env.dipole = dipoles[k]  # type: ignore[attr-defined]
-            held = HeldDipole(dipoles[k], np.asarray(env.b_eci))
+        if loop.actuator is not None:
+            env.dipole = loop.applied(k)  # type: ignore[attr-defined]
+            held = HeldDipole(env.dipole, np.asarray(env.b_eci))  # type: ignore[attr-defined]
         for name in names:
             taus[name][k] = models[name].torque(x[:4], x[4:], env)
         if k == n_steps:
             break
         plant.advance(sum_torques({n: taus[n][k] for n in exchanged}, exchanged), held)
     t = np.arange(n_steps + 1) * (scenario.step_ns * 1e-9)
-    return Trajectory(t, qs, ws, taus, commands, dipoles, readings)
+    return Trajectory(t, qs, ws, taus, loop.commands, loop.dipoles, loop.readings)
 
 
 @dataclass
@@ -173,27 +186,9 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
     plant = WindowedPlant(scenario.spacecraft["inertia"], q0, omega0, h_ns, m, tolerance)
     envs = HalfStepEnvironment(environment_model(scenario), h_ns)
 
-    actuator, lag = None, 0
-    if "magnetic_actuator" in names:
-        actuator = actuator_from_params(source_params("magnetic_actuator", scenario))
-        lag = 1 + actuator.latency_steps
-        if m * h_ns != scenario.step_ns:
-            raise ValueError("with a magnetic actuator a window is one exchange step (the command's hold)")
-    kind = controller or (scenario.controller or {}).get("type")
-    if actuator is not None and kind == "external":
-        raise ValueError("the plain loop runs built-in controllers only (kalman, simple); not 'external'")
-    sensors = {s: build_sensor(s, sensor_params(s, scenario), scenario.seed, scenario.step) for s in sorted(scenario.sensors)}
-    previous: dict[str, tuple[float, np.ndarray] | None] = {s: None for s in sensors}
-    ctrl = None
-    if actuator is not None and kind is not None:
-        from .control.from_scenario import build_controller
-
-        ctrl = build_controller(scenario, kind)
-    n_ex = scenario.steps
-    commands = np.zeros((n_ex + 1, 3)) if ctrl is not None else None
-    dipoles = np.zeros((n_ex + 1, 3)) if actuator is not None else None
-    readings: dict[str, dict[int, tuple[float, float, float]]] = {s: {} for s in sensors}
-
+    loop = _Loop(scenario, names, controller)
+    if loop.actuator is not None and m * h_ns != scenario.step_ns:
+        raise ValueError("with a magnetic actuator a window is one exchange step (the command's hold)")
     qs = np.empty((n_steps + 1, 4))
     ws = np.empty((n_steps + 1, 3))
     taus = {n: np.zeros((n_steps + 1, 3)) for n in names}
@@ -207,12 +202,7 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
         # What /env/stages carries for this window, and what a torque node reads from it.
         rows = env_rows(envs.take(2 * first + np.arange(2 * steps + 1)))
         window_env = EnvRows(rows)
-        extra = {}
-        if actuator is not None and dipoles is not None:
-            k0 = t0_ns // scenario.step_ns
-            cmd = commands[k0 - lag] if commands is not None and k0 - lag >= 0 else np.zeros(3)
-            dipoles[k0] = actuator.saturate(cmd)
-            extra["dipole"] = dipoles[k0]
+        extra = {} if loop.actuator is None else {"dipole": loop.applied(t0_ns // scenario.step_ns)}
 
         def evaluate(grid: np.ndarray, states: np.ndarray) -> np.ndarray:
             env = window_env.take(grid)
@@ -235,22 +225,9 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
             t_ns = t0_ns + i * h_ns
             if t_ns % scenario.step_ns:
                 continue
-            k = t_ns // scenario.step_ns
-            x, env = res.states[i], env_at(rows, 2 * i)
-            for s, model in sensors.items():
-                if k % model.every:
-                    continue
-                reading = model.read(t_ns * 1e-9, x[:4], x[4:], env, previous[s])
-                previous[s] = (t_ns * 1e-9, x[:4])
-                values = published_vector(model, reading)
-                if values is not None:
-                    readings[s][k] = values
-            if ctrl is not None and commands is not None:
-                h = readings["spinner_horizon"].get(k) if k % sensors["spinner_horizon"].every == 0 else None
-                meas = {"roll": h[0] if h is not None else None, "b_body": np.array(readings["magnetometer"][k]),
-                        "omega_body": np.array(readings["gyro"][k])}
-                commands[k] = ctrl.step(t_ns * 1e-9, meas)
+            loop.sample(t_ns // scenario.step_ns, t_ns * 1e-9, res.states[i], env_at(rows, 2 * i))
         if steps == 0:
             break
     t = np.arange(n_steps + 1) * (h_ns * 1e-9)
-    return WindowedTrajectory(t, qs, ws, taus, commands, dipoles, readings, passes=passes, windows=windows)
+    return WindowedTrajectory(t, qs, ws, taus, loop.commands, loop.dipoles, loop.readings, passes=passes,
+                              windows=windows)
