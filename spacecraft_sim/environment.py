@@ -216,9 +216,13 @@ ENV_BATCH = 1000
 
 
 class EnvironmentBatches:
-    """The environment at the exchange times ``k * step_ns``, sampled in batches of ``batch`` steps
-    that start at multiples of ``batch`` -- whoever asks (the environment node, the plain loop, the
-    closed-loop harness) gets the same values to the bit, whatever order it asks in."""
+    """The environment on the grid ``k * step_ns``, sampled in batches of ``batch`` grid points that
+    start at multiples of ``batch`` -- whoever asks (the environment node, the plain loop, the
+    closed-loop harness) gets the same values to the bit, whatever order it asks in and however a
+    run is cut into windows."""
+
+    KEPT = 3
+    """Batches kept (the current one, and those a window may straddle)."""
 
     def __init__(self, model: EnvironmentModel, step_ns: int, batch: int = ENV_BATCH) -> None:
         if int(step_ns) <= 0 or int(batch) < 1:
@@ -226,50 +230,40 @@ class EnvironmentBatches:
         self.model = model
         self.step_ns = int(step_ns)
         self.batch = int(batch)
-        self._first = -1
-        self._sample: EnvironmentSample | None = None
+        self._batches: dict[int, EnvironmentSample] = {}
+
+    def _get(self, b: int) -> EnvironmentSample:
+        if b not in self._batches:
+            if len(self._batches) >= self.KEPT:
+                self._batches.pop(min(self._batches))
+            times_ns = (b * self.batch + np.arange(self.batch, dtype=np.int64)) * self.step_ns
+            self._batches[b] = self.model.sample(times_ns.astype(float) * 1e-9)
+        return self._batches[b]
 
     def at(self, k: int) -> EnvironmentSample:
-        """The environment at exchange step ``k`` (one time: floats and (3,) arrays)."""
-        first = (int(k) // self.batch) * self.batch
-        if first != self._first or self._sample is None:
-            times_ns = np.arange(first, first + self.batch, dtype=np.int64) * self.step_ns
-            self._sample = self.model.sample(times_ns.astype(float) * 1e-9)
-            self._first = first
-        return self._sample.at(int(k) - first)
+        """The environment at grid point ``k`` (one time: floats and (3,) arrays)."""
+        b = int(k) // self.batch
+        return self._get(b).at(int(k) - b * self.batch)
+
+    def take(self, index: np.ndarray) -> EnvironmentSample:
+        """The environment at the grid points ``index`` (non-decreasing), as arrays."""
+        index = np.asarray(index, dtype=np.int64)
+        batches = index // self.batch
+        names = [f.name for f in fields(EnvironmentSample)]
+        parts: dict[str, list[np.ndarray]] = {f: [] for f in names}
+        for b in np.unique(batches):
+            s = self._get(int(b))
+            sel = index[batches == b] - b * self.batch
+            for f in names:
+                parts[f].append(getattr(s, f)[sel])
+        return EnvironmentSample(**{f: np.concatenate(v) for f, v in parts.items()})
 
 
-class HalfStepEnvironment:
+class HalfStepEnvironment(EnvironmentBatches):
     """The environment on the half-step grid ``j * h / 2`` of an integration step ``h`` (the RK4
-    stage times), sampled in blocks of ``block`` grid points that start at multiples of ``block``:
-    the values at a grid point do not depend on how the run is cut into windows."""
-
-    FIELDS = ("r", "v", "b_eci", "sun_direction", "solar_pressure", "density", "air_velocity", "dynamic_pressure")
+    stage times of the windowed exchange), in batches of ``block`` grid points."""
 
     def __init__(self, model: EnvironmentModel, h_ns: int, block: int = 2 * ENV_BATCH) -> None:
         if int(h_ns) <= 0 or int(h_ns) % 2:
             raise ValueError("h_ns must be a positive even number of ns")
-        self.model = model
-        self.half_ns = int(h_ns) // 2
-        self.block = int(block)
-        self._blocks: dict[int, EnvironmentSample] = {}
-
-    def _get(self, b: int) -> EnvironmentSample:
-        if b not in self._blocks:
-            if len(self._blocks) > 2:
-                self._blocks.pop(min(self._blocks))
-            times_ns = (b * self.block + np.arange(self.block, dtype=np.int64)) * self.half_ns
-            self._blocks[b] = self.model.sample(times_ns.astype(float) * 1e-9)
-        return self._blocks[b]
-
-    def take(self, index: np.ndarray) -> EnvironmentSample:
-        """The environment at the grid points ``index`` (global, non-decreasing), as arrays."""
-        index = np.asarray(index, dtype=np.int64)
-        blocks = index // self.block
-        parts: dict[str, list[np.ndarray]] = {f: [] for f in ("t", *self.FIELDS, "illumination", "altitude")}
-        for b in np.unique(blocks):
-            sel = index[blocks == b] - b * self.block
-            s = self._get(int(b))
-            for f in parts:
-                parts[f].append(getattr(s, f)[sel])
-        return EnvironmentSample(**{f: np.concatenate(v) for f, v in parts.items()})
+        super().__init__(model, int(h_ns) // 2, block)
