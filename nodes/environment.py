@@ -26,6 +26,7 @@ from spacecraft_sim.timescales import parse_epoch
 from . import topics
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns
 from .main import run_node
+from .windows import pack, unpack
 
 DEFAULTS: dict[str, Any] = {
     "epoch": "2026-03-20T12:00:00Z",
@@ -88,9 +89,6 @@ class EnvironmentNode(SimNode):
         }
         self._last = -1
         if p("exchange") == "stages":
-            from .windows import pack, unpack
-
-            self._pack, self._unpack = pack, unpack
             self.h_ns = int(p("integration_step_ns"))
             self.half_steps = HalfStepEnvironment(self.model, self.h_ns)
             self.stages_pub = self.create_publisher(Float64MultiArray, topics.ENV_STAGES, DATA_QOS)
@@ -100,13 +98,13 @@ class EnvironmentNode(SimNode):
 
     def on_stages(self, msg: Float64MultiArray) -> None:
         """A window's first pass: the environment on its half-step grid (it depends on time only)."""
-        w = self._unpack(msg)
+        w = unpack(msg)
         if w.t0_ns <= self._last:
             return
         self._last = w.t0_ns
         k0 = w.t0_ns // self.h_ns
         sample = self.half_steps.take(2 * k0 + np.arange(2 * w.steps + 1))
-        self.send(self.stages_pub, self._pack(w.t0_ns, 0, w.steps, env_rows(sample), ENV_COLUMNS))
+        self.send(self.stages_pub, pack(w.t0_ns, 0, w.steps, env_rows(sample), ENV_COLUMNS))
 
     @staticmethod
     def _stamped(cls: type, t_ns: int) -> Any:

@@ -17,6 +17,7 @@ import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, MagneticField, PointCloud2, PointField
+from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim.sensors.registry import build_sensor, published_vector
 from spacecraft_sim.window import env_at
@@ -24,6 +25,7 @@ from spacecraft_sim.window import env_at
 from . import topics
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .torque_node import FIELD_TOPIC, environment_from_messages
+from .windows import unpack
 
 TRANSIT = struct.Struct("<dIIf")
 """One transit in a PointCloud2 row: time (float64, s since the epoch), slit (uint32), star id
@@ -78,11 +80,6 @@ class SensorNode(SimNode):
 
     # --- the windowed exchange: sample the converged trajectory (msgs_doc/topics/windows.md) ----
     def _windowed(self) -> None:
-        from std_msgs.msg import Float64MultiArray
-
-        from .windows import unpack
-
-        self._unpack = unpack
         self.h_ns = int(self.param("integration_step_ns"))
         self.trajectories: dict[int, Any] = {}
         self.env_windows: dict[int, Any] = {}
@@ -91,13 +88,13 @@ class SensorNode(SimNode):
         self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_stages, DATA_QOS)
 
     def on_trajectory(self, msg: Any) -> None:
-        w = self._unpack(msg)
+        w = unpack(msg)
         if w.t0_ns > self.sampled:
             self.trajectories[w.t0_ns] = w
             self.sample_windows()
 
     def on_env_stages(self, msg: Any) -> None:
-        w = self._unpack(msg)
+        w = unpack(msg)
         if w.t0_ns > self.sampled:
             self.env_windows[w.t0_ns] = w
             self.sample_windows()

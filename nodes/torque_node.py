@@ -20,6 +20,7 @@ from std_msgs.msg import Float64MultiArray
 
 from . import topics
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
+from .windows import pack, unpack
 
 FIELD_TOPIC = {
     "r": topics.ORBIT,
@@ -73,9 +74,6 @@ class TorqueNode(SimNode):
 
     # --- the windowed exchange (msgs_doc/topics/windows.md) ------------------------------------
     def _windowed(self) -> None:
-        from .windows import pack, unpack
-
-        self._pack, self._unpack = pack, unpack
         self.topic = topics.torque_stages(self.source)
         self.pub = self.create_publisher(Float64MultiArray, self.topic, DATA_QOS)
         self.env_windows: dict[int, EnvRows] = {}
@@ -85,13 +83,13 @@ class TorqueNode(SimNode):
         self.create_subscription(Float64MultiArray, topics.PLANT_STAGES, self.on_plant_stages, DATA_QOS)
 
     def on_env_stages(self, msg: Float64MultiArray) -> None:
-        w = self._unpack(msg)
+        w = unpack(msg)
         if w.t0_ns >= self.answered[0]:
             self.env_windows[w.t0_ns] = EnvRows(w.rows.copy())
             self.answer()
 
     def on_plant_stages(self, msg: Float64MultiArray) -> None:
-        w = self._unpack(msg)
+        w = unpack(msg)
         if (w.t0_ns, w.pass_index) > self.answered:
             self.stage_windows[(w.t0_ns, w.pass_index)] = w
             self.answer()
@@ -111,7 +109,7 @@ class TorqueNode(SimNode):
             stage_env = env.take(stage_grid(w.steps))
             stage_env.__dict__.update(extra)
             torque = self.model.batch(states[:, :4], states[:, 4:], stage_env)
-            self.send(self.pub, self._pack(w.t0_ns, w.pass_index, w.steps, torque, TORQUE_COLUMNS))
+            self.send(self.pub, pack(w.t0_ns, w.pass_index, w.steps, torque, TORQUE_COLUMNS))
             self.answered = max(self.answered, key)
         for t0 in [t for t in self.env_windows if t < self.answered[0]]:
             del self.env_windows[t0]  # an older window: every pass of it is answered
