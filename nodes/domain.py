@@ -17,6 +17,10 @@ from collections.abc import MutableMapping
 from pathlib import Path
 
 FIRST, LAST = 101, 232
+LOOPBACK_PROFILE = Path(__file__).with_name("fastdds_loopback.xml")
+"""Fast DDS participant profile: UDPv4 on the loopback interface, no shared memory, no multicast."""
+USER_TRANSPORT_CHOICE = ("FASTDDS_BUILTIN_TRANSPORTS", "FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
+"""Environment variables by which a user chooses Fast DDS transports; the runner then keeps out."""
 
 
 class DomainLease:
@@ -37,16 +41,20 @@ class DomainLease:
         """Put a process environment (``os.environ``, or a child's copy) in this lease's domain,
         discovering on localhost only (``ROS_LOCALHOST_ONLY``, deprecated in Jazzy, is dropped).
 
-        Fast DDS is limited to its UDPv4 transport unless ``env`` already chooses transports or a
-        profile file: its shared-memory transport leaves segments and port locks in ``/dev/shm``
-        when a process is killed, and a later run on the same ports was seen to miss its first
-        samples.  Over loopback UDP the process-per-node layout is about 5% slower; the one-process
-        layout delivers intra-process either way."""
+        Unless ``env`` already chooses Fast DDS transports or a profile file, every process gets
+        the project's profile (:data:`LOOPBACK_PROFILE`): UDPv4 on 127.0.0.1 only, no shared
+        memory, no multicast.  ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is then ``SYSTEM_DEFAULT`` so that
+        rmw_fastrtps leaves the profile's locators alone: its ``LOCALHOST`` setting opens Fast DDS's
+        shared-memory transport whatever the transport settings say, and a killed process leaves
+        that transport's segments and port locks in ``/dev/shm`` (a later run on the same ports
+        was seen to miss its first samples).  A user's own transport choice keeps ``LOCALHOST``."""
         env["ROS_DOMAIN_ID"] = str(self.domain_id)
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         env.pop("ROS_LOCALHOST_ONLY", None)
-        if not (env.get("FASTDDS_BUILTIN_TRANSPORTS") or env.get("FASTRTPS_DEFAULT_PROFILES_FILE")):
-            env["FASTDDS_BUILTIN_TRANSPORTS"] = "UDPv4"
+        if any(env.get(k) not in (None, "", str(LOOPBACK_PROFILE)) for k in USER_TRANSPORT_CHOICE):
+            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+            return
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SYSTEM_DEFAULT"
+        env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(LOOPBACK_PROFILE)
 
 
 def acquire(preferred: int | None = None) -> DomainLease:

@@ -40,9 +40,17 @@ from .schema import (
     optional,
     required,
 )
+from .scenario_limits import check_integrable
 from .units import UnitError, quantity, show
 
 ANGLE = dict(unit="rad", display="deg")
+# Physical ranges of the quantities without a natural bound (each far beyond any craft the
+# papers fly; spacecraft_sim.scenario_limits checks that their combination can be integrated).
+ORBIT_ALTITUDE_MAX = 1.0e8  # m: Earth orbits, out past the geostationary ring (3.6e7 m)
+SPIN_RATE_MAX = 2 * math.pi * 10.0  # rad/s: 600 rpm
+DIPOLE_MAX = 1.0e8  # A m^2: seed 001's electromagnet carries 3.3e6
+EDDY_MAX = 1.0e6  # N m s / T^2
+INERTIA_RANGE = (1.0e-4, 1.0e10)  # kg m^2, each principal moment
 
 
 def _check_orbit(path: str, o: dict[str, Any]) -> None:
@@ -75,17 +83,17 @@ def _check_orbit(path: str, o: dict[str, Any]) -> None:
 
 ORBIT = Section(
     {
-        "altitude": optional(Q("m", lo=0.0, lo_open=True, display="km")),
-        "semi_major_axis": optional(Q("m", lo=R_EARTH, lo_open=True, display="km")),
-        "perigee_altitude": optional(Q("m", lo=0.0, lo_open=True, display="km")),
-        "apogee_altitude": optional(Q("m", lo=0.0, lo_open=True, display="km")),
+        "altitude": optional(Q("m", lo=0.0, lo_open=True, hi=ORBIT_ALTITUDE_MAX, display="km")),
+        "semi_major_axis": optional(Q("m", lo=R_EARTH, lo_open=True, hi=R_EARTH + ORBIT_ALTITUDE_MAX, display="km")),
+        "perigee_altitude": optional(Q("m", lo=0.0, lo_open=True, hi=ORBIT_ALTITUDE_MAX, display="km")),
+        "apogee_altitude": optional(Q("m", lo=0.0, lo_open=True, hi=ORBIT_ALTITUDE_MAX, display="km")),
         "eccentricity": default(Q("", lo=0.0, hi=1.0, hi_open=True), 0.0),
         "inclination": required(Q(lo=0.0, hi=math.pi, **ANGLE)),
         "raan": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
         "argument_of_perigee": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
         "true_anomaly": optional(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE)),
         "argument_of_latitude": optional(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE)),
-        "gravitational_parameter": default(Q("m**3/s**2", lo=0.0, lo_open=True), MU_EARTH),
+        "gravitational_parameter": default(Q("m**3/s**2", lo=1e12, hi=1e16), MU_EARTH),
     },
     check=_check_orbit,
 )
@@ -96,8 +104,8 @@ ENVIRONMENT = Section(
         "shadow": default(Choice(("cylindrical", "conical", "none")), "cylindrical"),
         "atmosphere": default(Choice(("exponential",)), "exponential"),
         "corotating_atmosphere": default(Flag(), True),
-        "solar_constant": default(Q("W/m**2", lo=0.0), SOLAR_CONSTANT),
-        "solar_pressure": optional(Q("Pa", lo=0.0)),
+        "solar_constant": default(Q("W/m**2", lo=0.0, hi=1e5), SOLAR_CONSTANT),
+        "solar_pressure": optional(Q("Pa", lo=0.0, hi=1e-3)),
     }
 )
 
@@ -111,6 +119,12 @@ def _check_inertia(path: str, sc: dict[str, Any]) -> None:
         raise ScenarioError(
             path + ".inertia", f"must be positive definite (principal moments {principal.tolist()} kg m^2)"
         )
+    if principal[0] < INERTIA_RANGE[0] or principal[-1] > INERTIA_RANGE[1]:
+        raise ScenarioError(
+            path + ".inertia",
+            f"principal moments {principal.tolist()} kg m^2 are out of range (allowed: each within "
+            f"{INERTIA_RANGE[0]:g} to {INERTIA_RANGE[1]:g} kg m^2)",
+        )
     a, b, c = principal
     if a + b < c * (1.0 - 1e-12):
         raise ScenarioError(
@@ -122,7 +136,7 @@ def _check_inertia(path: str, sc: dict[str, Any]) -> None:
 
 INITIAL = Section(
     {
-        "spin_rate": required(Q("rad/s", display="rpm")),
+        "spin_rate": required(Q("rad/s", lo=-SPIN_RATE_MAX, hi=SPIN_RATE_MAX, display="rpm")),
         "tilt_from_orbit_normal": default(Q(lo=0.0, hi=math.pi, **ANGLE), 0.0),
         "tilt_azimuth": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
         "cone_angle": default(Q(lo=0.0, hi=math.pi / 2, hi_open=True, **ANGLE), 0.0),
@@ -184,23 +198,23 @@ TORQUES = Named(
     {
         "residual_magnetic": Section(
             {
-                "moment": required(Arr("A*m**2", (3,))),
-                "dark_change": default(Arr("A*m**2", (3,)), [0, 0, 0]),
+                "moment": required(Arr("A*m**2", (3,), limit=DIPOLE_MAX)),
+                "dark_change": default(Arr("A*m**2", (3,), limit=DIPOLE_MAX), [0, 0, 0]),
             },
             doc="T = M x B (seed 000, Eq. 1); in Earth's shadow the moment is moment + dark_change.",
         ),
         "eddy_current": Section(
             {
                 "model": default(Choice(("sphere", "three_coefficient")), "sphere"),
-                "k": optional(Q("N*m*s/T**2", lo=0.0)),
-                "p": optional(Arr("N*m*s/T**2", (3,))),
+                "k": optional(Q("N*m*s/T**2", lo=0.0, hi=EDDY_MAX)),
+                "p": optional(Arr("N*m*s/T**2", (3,), limit=EDDY_MAX)),
             },
             check=lambda path, d: _check_eddy(path, d),
             doc="sphere: K (w x B) x B (Eq. 2); three_coefficient: Eq. (4) with p1..p3.",
         ),
         "gravity_gradient": Section({}, doc="3 mu/R^3 r x (I r) (seed 000, Eq. 9), full inertia."),
         "solar_pressure": Section(
-            {"fast_mode": default(Flag(), False), "magnitude": optional(Q("N*m", lo=0.0, lo_open=True))},
+            {"fast_mode": default(Flag(), False), "magnitude": optional(Q("N*m", lo=0.0, lo_open=True, hi=1.0))},
             doc="seed 000 Eqs. (6)-(8) over the sunlit surfaces with self-shadowing; fast_mode: "
             "tabulated over one spin cycle and interpolated; magnitude: scale the torque to this "
             "constant magnitude (seed 000's 2.75e-6 ft-lb), keeping its direction",
@@ -212,7 +226,7 @@ TORQUES = Named(
         ),
         "magnetic_actuator": Section(
             {
-                "max_dipole": required(Q("A*m**2", lo=0.0, lo_open=True)),
+                "max_dipole": required(Q("A*m**2", lo=0.0, lo_open=True, hi=DIPOLE_MAX)),
                 "latency_steps": default(Int(lo=0, hi=1000), 0),
             },
             doc="commanded dipole (/control/dipole) -> m x B, saturated per axis; a command stamped "
@@ -229,46 +243,48 @@ def _check_eddy(path: str, d: dict[str, Any]) -> None:
         raise ScenarioError(path + ".p", "missing (required by model: three_coefficient)")
 
 
-RATE = Q("Hz", lo=0.0, lo_open=True)
+RATE = Q("Hz", lo=0.0, lo_open=True, hi=1e6)
 SENSORS = Named(
     {
         "magnetometer": Section(
-            {"rate": required(RATE), "noise_std": default(Q("T", lo=0.0), 0.0), "bias": default(Arr("T", (3,)), [0, 0, 0])},
+            {"rate": required(RATE), "noise_std": default(Q("T", lo=0.0, hi=1e-3), 0.0),
+             "bias": default(Arr("T", (3,), limit=1e-3), [0, 0, 0])},
             doc="three-axis magnetometer: B in the body frame + bias + white noise",
         ),
         "horizon": Section(
-            {"rate": required(RATE), "noise_std": default(Q("rad", lo=0.0), 0.0), "bias": default(Q("rad"), 0.0)},
+            {"rate": required(RATE), "noise_std": default(Q("rad", lo=0.0, hi=math.pi), 0.0),
+             "bias": default(Q("rad", lo=-math.pi, hi=math.pi), 0.0)},
             doc="three-axis craft: roll and pitch against LVLH (boresight body +z, roll axis +x)",
         ),
         "spinner_horizon": Section(
             {
                 "rate": required(RATE),
-                "noise_std": default(Q("rad", lo=0.0), 0.0),
-                "bias": default(Q("rad"), 0.0),
+                "noise_std": default(Q("rad", lo=0.0, hi=math.pi), 0.0),
+                "bias": default(Q("rad", lo=-math.pi, hi=math.pi), 0.0),
                 "mount_angle": optional(Q(lo=0.0, hi=math.pi, **ANGLE)),
             },
             doc="spinner: roll error = 90 deg - nadir angle of the spin axis",
         ),
         "sun_sensor": Section(
-            {"rate": required(RATE), "noise_std": default(Q("rad", lo=0.0), 0.0)},
+            {"rate": required(RATE), "noise_std": default(Q("rad", lo=0.0, hi=math.pi), 0.0)},
             doc="sun unit vector in the body; invalid in eclipse",
         ),
         "sun_mapper": Section(
             {
                 "rate": required(RATE),
-                "timing_noise_std": default(Q("s", lo=0.0), 0.0),
+                "timing_noise_std": default(Q("s", lo=0.0, hi=1.0), 0.0),
                 "tilt": optional(Q(lo=0.0, hi=math.pi / 2, hi_open=True, **ANGLE)),
             },
             doc="V-slit sun mapper of a spinner: transit times",
         ),
         "gyro": Section(
-            {"rate": required(RATE), "noise_std": default(Q("rad/s", lo=0.0), 0.0)},
+            {"rate": required(RATE), "noise_std": default(Q("rad/s", lo=0.0, hi=10.0), 0.0)},
             doc="rate gyro: the body angular rate + white noise",
         ),
         "star_mapper": Section(
             {
                 "rate": required(RATE),
-                "timing_noise_std": default(Q("s", lo=0.0), 0.0),
+                "timing_noise_std": default(Q("s", lo=0.0, hi=1.0), 0.0),
                 "limiting_magnitude": default(Q("", lo=-2.0, hi=8.0), 3.5),
             },
             doc="slit star mapper of a spinner: transit times, star ids and magnitudes",
@@ -279,18 +295,18 @@ SENSORS = Named(
 CONTROLLER = Section(
     {
         "type": required(Choice(("kalman", "simple", "external"))),
-        "nominal_spin_rate": required(Q("rad/s", lo=0.0, lo_open=True, display="rpm")),
+        "nominal_spin_rate": required(Q("rad/s", lo=0.0, lo_open=True, hi=SPIN_RATE_MAX, display="rpm")),
         "reference_field": default(Choice(("dipole", "centred_dipole", "igrf")), "dipole"),
-        "spin_time_constant": optional(Q("s", lo=0.0, lo_open=True)),
-        "pointing_horizon": optional(Q("s", lo=0.0, lo_open=True)),
-        "pointing_gain": optional(Q("", lo=0.0, lo_open=True)),
-        "simple_time_constant": optional(Q("s", lo=0.0, lo_open=True)),
-        "nutation_time_constant": optional(Q("s", lo=0.0, lo_open=True)),
-        "spin_error_high": optional(Q("", lo=0.0, lo_open=True)),
-        "spin_error_low": optional(Q("", lo=0.0, lo_open=True)),
-        "hysteresis": optional(Q("", lo=0.0)),
-        "q_angle": optional(Q("rad**2/s", lo=0.0)),
-        "q_drift": optional(Q("rad**2/s**3", lo=0.0)),
+        "spin_time_constant": optional(Q("s", lo=0.0, lo_open=True, hi=1e9)),
+        "pointing_horizon": optional(Q("s", lo=0.0, lo_open=True, hi=1e9)),
+        "pointing_gain": optional(Q("", lo=0.0, lo_open=True, hi=1e6)),
+        "simple_time_constant": optional(Q("s", lo=0.0, lo_open=True, hi=1e9)),
+        "nutation_time_constant": optional(Q("s", lo=0.0, lo_open=True, hi=1e9)),
+        "spin_error_high": optional(Q("", lo=0.0, lo_open=True, hi=1e6)),
+        "spin_error_low": optional(Q("", lo=0.0, lo_open=True, hi=1e6)),
+        "hysteresis": optional(Q("", lo=0.0, hi=1e6)),
+        "q_angle": optional(Q("rad**2/s", lo=0.0, hi=1.0)),
+        "q_drift": optional(Q("rad**2/s**3", lo=0.0, hi=1.0)),
     },
     doc="the magnetic attitude controller of seed 002 (kalman), the filterless one (simple), or "
     "none of ours (external: a user's node on /control/dipole)",
@@ -299,7 +315,7 @@ CONTROLLER = Section(
 PLANT = Section(
     {
         "torque_hold": default(Choice(("linear", "linear_inertial", "zoh")), "linear"),
-        "input_timeout": default(Q("s", lo=0.0, lo_open=True), 20.0),
+        "input_timeout": default(Q("s", lo=0.0, lo_open=True, hi=3600.0), 20.0),
         # held: one torque per source per exchange step, held across it (torque_hold);
         # stages: the windowed exchange -- step is a window of integration steps, every torque
         # evaluated at every RK4 stage, corrected until converged (spacecraft_sim/window.py).
@@ -336,6 +352,7 @@ def _check_top(path: str, d: dict[str, Any]) -> None:
             raise ScenarioError(
                 "integration_step", "must divide step into a whole number of integration steps"
             )
+    check_integrable(d)
 
 
 TOP = Section(

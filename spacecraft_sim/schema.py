@@ -70,10 +70,12 @@ class Q:
 
 @dataclass(frozen=True)
 class Arr:
-    """An array quantity of a fixed shape, each entry converted to ``unit``."""
+    """An array quantity of a fixed shape, each entry converted to ``unit``; ``limit`` bounds
+    each entry's magnitude (in ``unit``)."""
 
     unit: str
     shape: tuple[int, ...]
+    limit: float | None = None
 
     def parse(self, path: str, value: object) -> np.ndarray:
         try:
@@ -82,6 +84,10 @@ class Arr:
             raise ScenarioError(path, f"{exc} (allowed: shape {self.shape}, unit of {self.unit})") from None
         if not np.all(np.isfinite(arr)):
             raise ScenarioError(path, "entries must be finite")
+        if self.limit is not None and np.max(np.abs(arr), initial=0.0) > self.limit:
+            raise ScenarioError(
+                path, f"an entry is out of range (allowed: each entry within +-{self.limit:g} {self.unit})"
+            )
         return arr
 
 

@@ -103,16 +103,80 @@ def test_lease_environment_keeps_fast_dds_off_shared_memory():
         lease.apply(env)
         assert env == {
             "ROS_DOMAIN_ID": str(lease.domain_id),
-            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-            "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4",
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",  # LOCALHOST would open shared memory
+            "FASTRTPS_DEFAULT_PROFILES_FILE": str(domain.LOOPBACK_PROFILE),
             "PATH": "/bin",
         }
-        for choice in ({"FASTDDS_BUILTIN_TRANSPORTS": "SHM"}, {"FASTRTPS_DEFAULT_PROFILES_FILE": "/p.xml"}):
+        again = dict(env)
+        lease.apply(again)  # a second run in the same process: the project's profile is not a user's choice
+        assert again == env
+        profile = domain.LOOPBACK_PROFILE.read_text()
+        assert "<useBuiltinTransports>false</useBuiltinTransports>" in profile
+        assert "<address>127.0.0.1</address>" in profile and "SHM" not in profile
+        for choice in ({"FASTDDS_BUILTIN_TRANSPORTS": "SHM"}, {"FASTRTPS_DEFAULT_PROFILES_FILE": "/p.xml"},
+                       {"FASTDDS_DEFAULT_PROFILES_FILE": "/q.xml"}):
             env = dict(choice)
-            lease.apply(env)  # the user's choice is kept
-            assert env.get("FASTDDS_BUILTIN_TRANSPORTS") == choice.get("FASTDDS_BUILTIN_TRANSPORTS")
+            lease.apply(env)  # the user's choice is kept, with rmw's own localhost discovery
+            assert env == {**choice, "ROS_DOMAIN_ID": str(lease.domain_id),
+                           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     finally:
         lease.release()
+
+
+def _private_shm_works() -> bool:
+    try:
+        return subprocess.run(["unshare", "-m", "sh", "-c", "mount -t tmpfs tmpfs /dev/shm"],
+                              capture_output=True, timeout=20).returncode == 0
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+
+
+_KILL_IN_PRIVATE_SHM = """
+import json, os, sys
+from pathlib import Path
+import psutil
+from tests.graph.test_faults import _start, _wait_for_steps
+tmp, scenario = Path(sys.argv[1]), sys.argv[2]
+proc = _start(["run", scenario, "--bag", str(tmp / "bag"), "--layout", "multi", "--no-progress"], tmp)
+_wait_for_steps(tmp / "bag", 600_000, proc)
+during = os.listdir("/dev/shm")
+children = psutil.Process(proc.pid).children(recursive=True)
+for c in [*children, psutil.Process(proc.pid)]:
+    c.kill()
+proc.wait(timeout=30)
+psutil.wait_procs(children, timeout=20)
+print(json.dumps({"children": len(children), "during": during, "after": os.listdir("/dev/shm")}))
+"""
+
+
+@pytest.mark.ros
+@pytest.mark.skipif(not _private_shm_works(), reason="needs a private /dev/shm (unshare -m and mount: root)")
+def test_a_killed_multi_run_leaves_nothing_in_dev_shm(tmp_path):
+    """Fault 5 of the reliability issue: in a /dev/shm of its own (a private mount namespace), a
+    process-per-node run is SIGKILLed mid-way, every process at once.  Fast DDS must have put
+    nothing there (with rmw's LOCALHOST discovery range: 8-72 segments and port locks, left behind
+    by the kill), and the run must have made progress (its bag grew), so discovery and data went
+    over loopback UDP for every one of its processes."""
+    import json
+
+    from .conftest import ROOT
+
+    scen = short_scenario(tmp_path, "45 min")
+    env = dict(os.environ)
+    for k in ("ROS_DOMAIN_ID", "FASTDDS_BUILTIN_TRANSPORTS", "FASTRTPS_DEFAULT_PROFILES_FILE",
+              "FASTDDS_DEFAULT_PROFILES_FILE"):
+        env.pop(k, None)
+    done = subprocess.run(
+        ["unshare", "-m", "--propagation", "private", "sh", "-c",
+         'mount -t tmpfs tmpfs /dev/shm && exec "$0" -c "$1" "$2" "$3"',
+         sys.executable, _KILL_IN_PRIVATE_SHM, str(tmp_path), str(scen)],
+        env=env, cwd=str(ROOT), capture_output=True, text=True, timeout=240,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    seen = json.loads(done.stdout.strip().splitlines()[-1])
+    assert seen["children"] >= 8  # every node in a process of its own
+    dds = sorted(f for f in {*seen["during"], *seen["after"]} if "fastrtps" in f or "fastdds" in f)
+    assert dds == [], dds
 
 
 @pytest.mark.ros

@@ -81,16 +81,38 @@ def test_bad_scenario_is_one_line_error_without_traceback(tmp_path):
 @pytest.mark.ros
 @pytest.mark.parametrize("exchange", ["held", "stages"])
 def test_a_state_that_stops_being_finite_stops_the_run_naming_why(tmp_path, exchange):
-    """A spin far too fast for the 0.1 s step: the plant stops the run at once (exit 1, one error),
-    instead of finishing with an all-NaN state."""
+    """A spin far too fast for the step: the scenario is refused before any node starts (exit 2,
+    the field named); built past the validator in a script, the plant stops the run at once with
+    one error instead of finishing with an all-NaN state."""
+    import subprocess
+    import sys
+
     import yaml
 
     path = short_scenario(tmp_path, "10 min", plant__exchange=exchange, step="0.1 s" if exchange == "held" else "60 s")
     d = yaml.safe_load(path.read_text())
-    d["spacecraft"]["initial"]["spin_rate"] = "1e5 rpm"
+    d["spacecraft"]["initial"]["spin_rate"] = "500 rpm"
     d["torques"] = {"gravity_gradient": {}}
     path.write_text(yaml.safe_dump(d))
     res = cli("run", str(path), "--bag", str(tmp_path / "bag"), "--no-progress")
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert "spacecraft.initial.spin_rate: 500 rpm turns the body" in res.stderr, res.stderr
+    assert not list((tmp_path / "bag").glob("*.mcap")) and "Traceback" not in res.stdout + res.stderr
+
+    d["spacecraft"]["initial"]["spin_rate"] = "5 rpm"
+    path.write_text(yaml.safe_dump(d))
+    script = (
+        "import dataclasses, math, sys\n"
+        "from spacecraft_sim import scenario as sc\n"
+        "from spacecraft_sim_nodes.runner import run\n"
+        "s = sc.load(sys.argv[1])\n"
+        "craft = dict(s.spacecraft, initial=dict(s.spacecraft['initial'], spin_rate=1e5 * 2 * math.pi / 60))\n"
+        "r = run(dataclasses.replace(s, spacecraft=craft), sys.argv[2], progress=False)\n"
+        "print(r.summary())\n"
+        "sys.exit(0 if r.ok else 1)\n"
+    )
+    res = subprocess.run([sys.executable, "-c", script, str(path), str(tmp_path / "bag2")], capture_output=True,
+                         text=True, timeout=300)
     assert res.returncode == 1, res.stdout + res.stderr
     assert "plant: the attitude state stopped being finite at t = " in res.stdout, res.stdout
     assert "Traceback" not in res.stdout + res.stderr

@@ -1,0 +1,37 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  spacecraft_sim's Fast DDS participant profile (nodes/domain.py puts every run's processes on it):
+  UDPv4 on the loopback interface only, no shared memory, no multicast.
+
+  Why a profile and not ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST: with that setting rmw_fastrtps
+  (Jazzy, Fast DDS 2.14) opens Fast DDS's shared-memory transport whatever FASTDDS_BUILTIN_TRANSPORTS
+  or a profile's useBuiltinTransports say, and a killed process leaves its segments and port locks
+  in /dev/shm.  Here discovery is unicast to 127.0.0.1: the metatraffic unicast locator keeps Fast
+  DDS from opening its default multicast locator, and the initial peers reach participant ids
+  0..31 of the domain on this host (the default range of 4 loses participants in a process-per-node
+  run; 32 fits every port of domain 232, the highest the runner hands out).
+-->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>spacecraft_sim_loopback_udp</transport_id>
+      <type>UDPv4</type>
+      <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+      <maxInitialPeersRange>32</maxInitialPeersRange>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="spacecraft_sim_loopback" is_default_profile="true">
+    <rtps>
+      <builtin>
+        <metatrafficUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </initialPeersList>
+      </builtin>
+      <userTransports><transport_id>spacecraft_sim_loopback_udp</transport_id></userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+</profiles>
