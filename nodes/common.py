@@ -17,6 +17,9 @@ DEPTH = 200
 """History depth of every data topic.  The plant runs at most ``RECORDER_WINDOW`` steps ahead of
 the recorder, so a reliable writer never has to overwrite a sample a reader has not acknowledged."""
 RECORDER_WINDOW = 50
+RECORDER_WINDOWS = 20
+"""The windowed plant runs at most this many windows ahead of the recorder (each window one message
+per topic, so the histories stay within ``DEPTH``)."""
 
 DATA_QOS = QoSProfile(
     history=QoSHistoryPolicy.KEEP_LAST,

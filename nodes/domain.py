@@ -1,6 +1,6 @@
 """DDS isolation: every run takes a ROS domain of its own and discovers on localhost only.
 
-Domain ids are handed out through lock files (``fcntl.flock``) under the temp directory, so two
+Domain ids are handed out through lock files (``fcntl.flock``) in ``/tmp`` (:data:`LEASES`), so two
 runs at once on one machine never share a domain; a lock dies with its process, so a crashed run
 leaves nothing to clean.  The runner's child processes inherit the lock's file (``fileno``), so a
 domain stays taken until the last process of its run has exited: a run started after a killed one
@@ -57,12 +57,35 @@ class DomainLease:
         env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(LOOPBACK_PROFILE)
 
 
+LEASES = Path("/tmp") / "spacecraft_sim-domains"
+"""Where the domain leases live: one folder for the whole machine, whatever ``TMPDIR`` a run has
+(DDS domains are shared by every process on the machine, so must their leases be)."""
+
+
+def _lease_folder() -> Path:
+    try:
+        if not LEASES.is_dir():
+            LEASES.mkdir(exist_ok=True)
+            os.chmod(LEASES, 0o1777)  # every user's runs lease here, as in /tmp itself
+        return LEASES
+    except OSError:  # no /tmp (or not writable): fall back to this user's temporary directory
+        folder = Path(tempfile.gettempdir()) / "spacecraft_sim-domains"
+        folder.mkdir(exist_ok=True)
+        return folder
+
+
+def _open_lock(path: Path) -> int:
+    try:
+        return os.open(path, os.O_CREAT | os.O_RDWR, 0o666)
+    except PermissionError:  # another user's lease file: a read-only descriptor locks as well
+        return os.open(path, os.O_RDONLY)
+
+
 def acquire(preferred: int | None = None) -> DomainLease:
-    folder = Path(tempfile.gettempdir()) / "spacecraft_sim-domains"
-    folder.mkdir(exist_ok=True)
+    folder = _lease_folder()
     candidates = [preferred] if preferred is not None else list(range(FIRST, LAST + 1))
     for d in candidates:
-        fd = os.open(folder / f"{d}.lock", os.O_CREAT | os.O_RDWR, 0o644)
+        fd = _open_lock(folder / f"{d}.lock")
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:

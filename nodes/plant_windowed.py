@@ -24,11 +24,10 @@ from std_msgs.msg import Float64MultiArray
 from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
 from . import topics
-from .common import DATA_QOS, PlantBase, set_stamp, stamp_ns
+from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, set_stamp, stamp_ns
 from .main import run_node
 from .windows import pack, unpack
 
-RECORDER_WINDOWS = 20
 
 DEFAULTS: dict[str, Any] = {
     "inertia": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],

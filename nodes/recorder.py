@@ -24,7 +24,7 @@ from std_msgs.msg import Float64MultiArray
 from spacecraft_sim.bag.writer import BagWriter
 
 from . import topics
-from .common import DATA_QOS, QOS_DICT, SimNode, message_class, set_stamp
+from .common import DATA_QOS, QOS_DICT, RECORDER_WINDOW, RECORDER_WINDOWS, SimNode, message_class, set_stamp
 from .main import run_node
 from .windows import unpack
 
@@ -73,7 +73,9 @@ class RecorderNode(SimNode):
         self.progress_pub = self.create_publisher(Clock, topics.RECORDER_PROGRESS, DATA_QOS)
         self.final: dict[str, int] = {}
         self.lockstep: list[str] = []
-        self.acked = -1
+        self.acked = self.pending = -1
+        self.unflushed = 0
+        self.ack_every = max(1, (RECORDER_WINDOWS if self.param("exchange") == "stages" else RECORDER_WINDOW) // 2)
         for spec in specs:
             name, type_name, *rest = spec.split(":")
             self.create_subscription(
@@ -104,6 +106,20 @@ class RecorderNode(SimNode):
     def on_message(self, topic: str, data: bytes) -> None:
         if self.closed:
             return
+        try:
+            self._on_message(topic, data)
+        except OSError as exc:  # a full disk, a vanished folder: stop with the bag as it is on disk
+            self.write_failed(exc)
+
+    def write_failed(self, exc: OSError) -> None:
+        self.closed = True
+        self.writer.abort()
+        kept = f"every step up to t = {self.acked * 1e-9:.3f} s is in its finished chunks" if self.acked >= 0 else (
+            "no step was acknowledged yet")
+        self.fail(f"cannot write the bag {self.param('bag')}: {exc.strerror or exc}; {kept} "
+                  f"(free space, then: spacecraft-sim bag check {self.param('bag')} --recover)")
+
+    def _on_message(self, topic: str, data: bytes) -> None:
         if self.windows is not None and topic in self.windows.window_topics:
             self.windows.on_window(topic, bytes(data))
             return
@@ -113,12 +129,7 @@ class RecorderNode(SimNode):
         if t_ns > self.last[topic]:
             self.last[topic] = t_ns
         if topic in self.lockstep or not self.lockstep and topic == topics.STATE:
-            done = min(self.last[t] for t in self.lockstep) if self.lockstep else t_ns
-            if done > self.acked:
-                self.acked = done
-                ack = Clock()
-                set_stamp(ack.clock, done)
-                self.progress_pub.publish(ack)
+            self.acknowledge(min(self.last[t] for t in self.lockstep) if self.lockstep else t_ns)
         if self.end_ns >= 0 and not self.finished and all(v >= self.final[t] for t, v in self.last.items()):
             self.finished = True
 
@@ -131,11 +142,23 @@ class RecorderNode(SimNode):
             self.finished = True
 
     def acknowledge(self, t_ns: int) -> None:
-        if t_ns > self.acked:
-            self.acked = t_ns
-            ack = Clock()
-            set_stamp(ack.clock, t_ns)
-            self.progress_pub.publish(ack)
+        """Everything up to ``t_ns`` is written: acknowledge it once it is on disk.  The open chunk
+        is flushed (written to the file) every ``ack_every`` exchange steps -- half of what the
+        plant may run ahead, so it never waits for this -- and at the end, and only then is the
+        stamp acknowledged: a recorder killed at any moment (SIGKILL) leaves every acknowledged
+        step in a finished chunk, which ``bag check --recover`` keeps."""
+        if t_ns <= self.pending:
+            return
+        self.pending = t_ns
+        self.unflushed += 1
+        if self.unflushed < self.ack_every and not (0 <= self.end_ns <= t_ns):
+            return
+        self.writer.flush()
+        self.unflushed = 0
+        self.acked = t_ns
+        ack = Clock()
+        set_stamp(ack.clock, t_ns)
+        self.progress_pub.publish(ack)
 
     def behind(self) -> dict[str, int]:
         return {t: v for t, v in self.last.items() if v < self.final[t]}
@@ -143,7 +166,11 @@ class RecorderNode(SimNode):
     def close(self) -> None:
         if not self.closed:
             self.closed = True
-            self.writer.close()
+            try:
+                self.writer.close()
+            except OSError as exc:
+                self.closed = False
+                self.write_failed(exc)
 
 
 class WindowRecords:

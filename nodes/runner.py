@@ -84,7 +84,12 @@ class RunResult:
                     extra = "  (from a node outside the run)"  # e.g. --controller external
                 elif both:
                     s = self.sent[t]
-                    extra = f" / {s}" + ("" if s == self.counts[t] else "  MISMATCH")
+                    extra = f" / {s}"
+                    if s != self.counts[t] and not self.ok and self.counts[t] < s:
+                        # the run stopped early: its nodes published on while the recorder closed
+                        extra += f"  ({s - self.counts[t]} in flight when the run stopped)"
+                    elif s != self.counts[t]:
+                        extra += "  MISMATCH"  # a finished run: every message sent must be in the bag
                 lines.append(f"  {t:<{width}}  {self.counts[t]}{extra}")
         return "\n".join(lines)
 
@@ -307,7 +312,10 @@ def _run_multi(
                         continue
                     ok, code = False, 1
                     message = _last_error(logs["recorder"]) or f"recorder exited with code {rec.returncode}"
-                    if bag:
+                    if monitor.recorded_s >= 0.0:
+                        message += (f"; it had acknowledged t = {monitor.recorded_s:.3f} s (every step up to there "
+                                    "is in the bag's finished chunks)")
+                    if bag and "--recover" not in message:
                         message += f" (the bag may be unfinished: spacecraft-sim bag check {bag} --recover)"
                     break
         wall = time.monotonic() - t0
@@ -419,11 +427,16 @@ class _ClockMonitor:
         self.t_s = 0.0
         qos = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
         self.node.create_subscription(Clock, "/clock", self._on_clock, qos)
+        self.recorded_s = -1.0  # the recorder's last acknowledgement: every step up to it is on disk
+        self.node.create_subscription(Clock, "/recorder/progress", self._on_progress, qos)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
 
     def _on_clock(self, msg: Any) -> None:
         self.t_s = max(self.t_s, msg.clock.sec + msg.clock.nanosec * 1e-9)
+
+    def _on_progress(self, msg: Any) -> None:
+        self.recorded_s = max(self.recorded_s, msg.clock.sec + msg.clock.nanosec * 1e-9)
 
     def spin(self) -> None:
         self.executor.spin_once(timeout_sec=0.05)

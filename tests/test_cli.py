@@ -15,7 +15,7 @@ ARRS = ROOT / "scenarios" / "arrs.yaml"
 
 
 def _env(tmp_path: Path) -> dict[str, str]:
-    env = dict(os.environ, TMPDIR=str(tmp_path))  # the domain lock files go under tmp_path
+    env = dict(os.environ, TMPDIR=str(tmp_path))  # work files go under tmp_path (the leases stay in /tmp)
     env.pop("ROS_DOMAIN_ID", None)
     return env
 
@@ -65,4 +65,7 @@ def test_bad_domain_id_is_one_error_and_leaves_no_lock_file(tmp_path, value):
     assert errors == [expected], res.stderr
     assert res.returncode == 2
     assert res.stdout == ""
-    assert not list(tmp_path.rglob("*.lock"))
+    from spacecraft_sim_nodes.domain import LEASES
+
+    valid = {f"{d}.lock" for d in range(0, 233)}
+    assert not [p.name for p in LEASES.glob("*.lock") if p.name not in valid]  # no lease of a refused id

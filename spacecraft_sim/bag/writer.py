@@ -385,11 +385,16 @@ class McapFileWriter:
             self._f.close()
 
     def abort(self) -> None:
-        """Close the file handle without finishing it (leaves an unfinished MCAP)."""
+        """Close the file handle without finishing it (leaves an unfinished MCAP); the open chunk
+        is dropped, and an error of the close itself (a full disk refusing the buffered tail) is
+        swallowed: the file keeps every chunk written before."""
         if not self._closed:
             self._closed = True
             self._buf = None  # type: ignore[assignment]
-            self._f.close()
+            try:
+                self._f.close()
+            except OSError:
+                pass
 
 
 _LITTLE = struct.pack("=H", 1) == struct.pack("<H", 1)
@@ -638,6 +643,14 @@ class BagWriter:
         self._topic_cid = {}  # a write after close raises
         self._mcap.close([("rosbag2", {"serialized_metadata": dump_yaml_cpp(meta)})])
         write_metadata_yaml(self.path, meta)
+
+    def abort(self) -> None:
+        """Stop writing after a write error (a full disk): the MCAP is left unfinished, with every
+        finished chunk intact, for ``spacecraft-sim bag check --recover``; no metadata.yaml."""
+        if not self._closed:
+            self._closed = True
+            self._topic_cid = {}
+            self._mcap.abort()
 
     def _check_open(self) -> None:
         if self._closed:

@@ -98,6 +98,7 @@ def test_signal_finishes_the_bag_and_leaves_no_process(tmp_path, layout, sig):
             proc.kill()
     assert proc.returncode == 128 + sig, err
     assert f"stopped by {signal.Signals(sig).name}" in out
+    assert "MISMATCH" not in out, out  # the messages in flight at the stop are counted as such
     assert not _survivors(children)
     assert (bag / "metadata.yaml").exists()
     data = read_bag(bag)
@@ -196,3 +197,92 @@ def test_a_stopped_recorder_keeps_what_it_acknowledged(tmp_path):
     assert (bag / "metadata.yaml").exists()  # finished, not left for --recover
     stamps = sorted(ts for ts, _ in read_bag(bag)["/plant/state"])
     assert len(stamps) > 100 and stamps == [k * 100_000_000 for k in range(len(stamps))]
+
+
+@pytest.mark.ros
+def test_a_killed_recorder_leaves_every_step_it_acknowledged_on_disk(tmp_path):
+    """SIGKILL the recorder mid-run (its open chunk dies with it): the runner names it with the
+    stamp it last acknowledged (on /recorder/progress), and the bag recovered from the file holds
+    every step up to that stamp -- the recorder acknowledges only what it has written out of its
+    open chunk (before: the open chunk held up to a second of acknowledged steps)."""
+    import re
+
+    code, out, _elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.recorder", "kill")
+    assert code == 1, out
+    m = re.search(r"recorder exited with code -9; it had acknowledged t = ([0-9.]+) s", out)
+    assert m, out
+    acked_ns = round(float(m.group(1)) * 1e9)
+    assert acked_ns > 10 * 100_000_000  # the run was well under way
+    assert not _survivors(children)
+    fix = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "bag", "check", str(bag), "--recover",
+                          "--out", str(tmp_path / "recovered")], capture_output=True, text=True, timeout=120)
+    assert fix.returncode == 0, fix.stdout + fix.stderr
+    stamps = sorted(ts for ts, _ in read_bag(tmp_path / "recovered")["/plant/state"])
+    wanted = list(range(0, acked_ns + 1, 100_000_000))
+    assert stamps[: len(wanted)] == wanted, (len(stamps), len(wanted), out)
+
+
+def _can_mount_tmpfs() -> bool:
+    try:
+        return subprocess.run(["unshare", "-m", "sh", "-c", "mount -t tmpfs -o size=1M tmpfs /mnt"],
+                              capture_output=True, timeout=20).returncode == 0
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+
+
+_FILL_THE_DISK = """
+import os, subprocess, sys, time
+from pathlib import Path
+from tests.graph.test_faults import _start, _wait_for_steps
+tmp, scenario = Path(sys.argv[1]), sys.argv[2]
+bag = Path("/mnt/bag")
+proc = _start(["run", scenario, "--bag", str(bag), "--no-progress"], tmp)
+_wait_for_steps(bag, 1_000_000, proc)
+with open("/mnt/filler", "wb") as f:  # another program fills the disk
+    try:
+        while True:
+            f.write(b"\\0" * (1 << 20))
+            f.flush()
+    except OSError:
+        pass
+out, err = proc.communicate(timeout=120)
+os.remove("/mnt/filler")
+print(out + err)
+print("EXIT", proc.returncode)
+fix = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "bag", "check", str(bag), "--recover",
+                      "--out", str(tmp / "recovered")], capture_output=True, text=True, timeout=120)
+print(fix.stdout + fix.stderr)
+print("RECOVER", fix.returncode)
+"""
+
+
+@pytest.mark.ros
+@pytest.mark.skipif(not _can_mount_tmpfs(), reason="needs a private mount (unshare -m and mount: root)")
+def test_a_full_disk_mid_run_stops_it_with_one_error_and_a_recoverable_bag(tmp_path):
+    """The bag's disk (an 80 MiB tmpfs of its own) fills up mid-run: the run stops with one error
+    (no traceback) that says which steps are safe and how to recover, and ``bag check --recover``
+    (after space is freed) turns the file into a bag holding every step up to that stamp."""
+    import re
+
+    from .conftest import ROOT
+
+    scen = short_scenario(tmp_path, "45 min")
+    env = dict(os.environ)
+    env.pop("ROS_DOMAIN_ID", None)
+    done = subprocess.run(
+        ["unshare", "-m", "--propagation", "private", "sh", "-c",
+         'mount -t tmpfs -o size=80M tmpfs /mnt && exec "$0" -c "$1" "$2" "$3"',
+         sys.executable, _FILL_THE_DISK, str(tmp_path), str(scen)],
+        env=env, cwd=str(ROOT), capture_output=True, text=True, timeout=300,
+    )
+    out = done.stdout + done.stderr
+    assert "EXIT 1" in out and "RECOVER 0" in out, out
+    assert "Traceback" not in out, out
+    m = re.search(r"FAILED: recorder: cannot write the bag /mnt/bag: No space left on device; every step up to "
+                  r"t = ([0-9.]+) s is in its finished chunks \(free space, then: spacecraft-sim bag check /mnt/bag "
+                  r"--recover\)", out)
+    assert m, out
+    kept_ns = round(float(m.group(1)) * 1e9)
+    stamps = sorted(ts for ts, _ in read_bag(tmp_path / "recovered")["/plant/state"])
+    wanted = list(range(0, kept_ns + 1, 100_000_000))
+    assert len(wanted) > 10 and stamps[: len(wanted)] == wanted

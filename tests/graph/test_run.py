@@ -120,8 +120,9 @@ def test_a_state_that_stops_being_finite_stops_the_run_naming_why(tmp_path, exch
 
 @pytest.mark.ros
 def test_the_multi_layout_leaves_no_work_folder(tmp_path):
-    """The params files and logs of one process per node go with the run (only the shared domain
-    leases stay in the temporary directory)."""
+    """The params files and logs of one process per node go with the run: nothing is left in the
+    run's temporary directory (the domain leases are in /tmp whatever TMPDIR says, so that runs
+    with different TMPDIRs still never share a domain)."""
     import os
     import subprocess
     import sys
@@ -134,4 +135,4 @@ def test_the_multi_layout_leaves_no_work_folder(tmp_path):
     res = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--layout", "multi",
                           "--no-bag", "--no-progress"], capture_output=True, text=True, timeout=300, env=env)
     assert res.returncode == 0, res.stdout + res.stderr
-    assert sorted(p.name for p in tmp.iterdir()) == ["spacecraft_sim-domains"]
+    assert sorted(p.name for p in tmp.iterdir()) == []
