@@ -30,6 +30,8 @@ NODE_MODULES = {
     "environment": "environment",
     "plant": "plant",
     "plant_windowed": "plant_windowed",  # the plant of plant.exchange: stages (node name "plant")
+    "plant_tether": "plant_tether",  # seed 001's tether plant (kind: tether; node name "plant")
+    "controller_tether": "controller_tether",  # its tension controller (node name "controller")
     "recorder": "recorder",
     "torque_residual_magnetic": "torque_residual_magnetic",
     "torque_eddy_current": "torque_eddy_current",
@@ -79,6 +81,12 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--no-progress", action="store_true")
     cr = sub.add_parser("control-report", help="settling time and dipole energy of closed-loop bags")
     cr.add_argument("bags", nargs="+")
+    for kind, what in (("electromagnet", "sin(psi) against time (Figs. 4-5), amplitude, frequency, pendulum factor, "
+                        "hold torque"), ("tether", "sigma and tau_sigma against Eqs. (7)-(10), the quadrant rule, "
+                                         "reel-in's drift")):
+        rp = sub.add_parser(f"{kind}-report", help=f"seed 001 {kind} bags: {what}")
+        rp.add_argument("bags", nargs="+")
+        rp.add_argument("--plot-dir", metavar="DIR", help="where the figures go (default: beside each bag)")
     b = sub.add_parser("bag", help="bag tools")
     bsub = b.add_subparsers(dest="bag_command", required=True)
     c = bsub.add_parser(
@@ -272,7 +280,9 @@ def _main(argv: list[str] | None = None) -> int:
         if scenario.controller is not None and scenario.controller["type"] == "external":
             print(
                 f"waiting up to {scenario.plant['input_timeout']:g} s per step for an external controller on "
-                "/control/dipole (ROS domain: see below; msgs_doc/topics/control_dipole.md)",
+                + ("/control/tension (ROS domain: see below; msgs_doc/topics/tether.md)"
+                   if getattr(scenario, "kind", "") == "tether" else
+                   "/control/dipole (ROS domain: see below; msgs_doc/topics/control_dipole.md)"),
                 file=sys.stderr, flush=True,
             )
         try:
@@ -300,6 +310,8 @@ def _main(argv: list[str] | None = None) -> int:
         return int(module.main([sys.argv[0], *args.ros_args]))
     if args.command == "control-report":
         return _control_report(args.bags)
+    if args.command in ("electromagnet-report", "tether-report"):
+        return _seed001_report(args.command.split("-")[0], args.bags, args.plot_dir)
     if args.command == "deviations":
         return _deviations(args)
     if args.command == "bag":
@@ -338,6 +350,33 @@ def _bag_check(args: argparse.Namespace) -> int:
         return 1
     print(report)
     return 0 if report.ok else 1
+
+
+def _seed001_report(kind: str, bags: list[str], plot_dir: str | None) -> int:
+    """Seed 001's reports (``spacecraft_sim.analysis.seed001``): text on stdout, a figure per bag."""
+    from spacecraft_sim.analysis import seed001
+
+    _end_start_up()
+    for path in bags:
+        try:
+            if kind == "electromagnet":
+                report, s = seed001.magnet_report_from_bag(path)
+                text, plot, suffix = seed001.magnet_text(report, s.name), seed001.magnet_plot, "sin_psi"
+            else:
+                report, s = seed001.tether_report_from_bag(path)
+                text, plot, suffix = seed001.tether_text(report, s.name), seed001.tether_plot, "sigma_theta"
+        except ValueError as exc:  # names the bag
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        except OSError as exc:
+            print(f"error: {path}: {exc.strerror or exc}", file=sys.stderr)
+            return 2
+        bag = Path(path).resolve()
+        figure = (Path(plot_dir) if plot_dir else bag.parent) / f"{bag.name}-{suffix}.png"
+        figure.parent.mkdir(parents=True, exist_ok=True)
+        plot(report, figure, s.description or s.name)
+        print(f"{text}figure: {figure}\n")
+    return 0
 
 
 def _control_report(bags: list[str]) -> int:

@@ -105,6 +105,10 @@ def _closed_loop_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
 
 
 def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
+    if getattr(scenario, "kind", "") == "tether":  # seed 001's tether: a graph of its own
+        from .graph_tether import tether_graph
+
+        return tether_graph(scenario, bag)  # type: ignore[arg-type]
     el = orbit_elements(scenario.orbit)
     env = scenario.environment
     mu = scenario.orbit["gravitational_parameter"]

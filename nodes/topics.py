@@ -44,3 +44,9 @@ TYPES = {
     **ENVIRONMENT_TOPICS,
 }
 TORQUE_TYPE = "geometry_msgs/msg/WrenchStamped"
+
+# Seed 001's tether graph (kind: tether; msgs_doc/topics/tether.md)
+TETHER_STATE = "/tether/state"
+TETHER_STATE_TYPE = "sensor_msgs/msg/JointState"
+TENSION_COMMAND = "/control/tension"
+TENSION_COMMAND_TYPE = "geometry_msgs/msg/WrenchStamped"

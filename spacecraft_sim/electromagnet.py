@@ -102,6 +102,19 @@ def simplified_field_orbit(phi: ArrayLike, inclination: float = INCLINATION) -> 
     return GAUSS * np.stack(np.broadcast_arrays(np.zeros_like(phi), h_y, h_z), axis=-1)
 
 
+def simplified_field_eci(r: ArrayLike, v: ArrayLike, phi: ArrayLike, inclination: float = INCLINATION) -> Array:
+    """Eq. (1) in eci (T) along the states ``r``, ``v`` (m, m/s, shape ``(N, 3)``) at the orbit
+    angles ``phi`` (rad from maximum latitude, ``(N,)``): the environment's ``simplified_eq1`` field.
+
+    The orbit axes are those of :class:`OrbitFrame` (``x_o`` along-track, ``y_o`` up, ``z_o = -h``)
+    from :func:`~spacecraft_sim.frames.lvlh_basis` of each state, so the field turns with the
+    propagated orbit.
+    """
+    c = lvlh_basis(r, v)  # rows: along-track, -h, nadir
+    h = simplified_field_orbit(phi, inclination)
+    return h[..., 0, None] * c[..., 0, :] - h[..., 1, None] * c[..., 2, :] + h[..., 2, None] * c[..., 1, :]
+
+
 @dataclass(frozen=True)
 class OrbitFrame:
     """The orbit frame of Eq. (1) along a circular orbit, in eci.

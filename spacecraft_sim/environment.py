@@ -26,7 +26,7 @@ from .timescales import Epoch, parse_epoch
 
 Array = NDArray[np.float64]
 
-FIELD_MODELS = ("igrf", "dipole", "centred_dipole", "none")
+FIELD_MODELS = ("igrf", "dipole", "centred_dipole", "simplified_eq1", "none")
 SHADOW_MODELS = ("cylindrical", "conical", "none")
 ATMOSPHERE_MODELS = ("exponential", "none")
 
@@ -38,7 +38,8 @@ class EnvironmentConfig:
     ``epoch``: an :class:`~spacecraft_sim.timescales.Epoch` or anything
     :func:`~spacecraft_sim.timescales.parse_epoch` takes (converted on construction).
     ``field_model``: ``"igrf"`` (IGRF-14, degree 13), ``"dipole"`` (tilted IGRF dipole),
-    ``"centred_dipole"`` (axial, g10 only) or ``"none"``.  ``shadow``: ``"cylindrical"``,
+    ``"centred_dipole"`` (axial, g10 only), ``"simplified_eq1"`` (seed 001's Eq. (1) in the orbit
+    frame of a circular orbit: :func:`~spacecraft_sim.electromagnet.simplified_field_eci`) or ``"none"``.  ``shadow``: ``"cylindrical"``,
     ``"conical"`` or ``"none"``.  ``atmosphere``: ``"exponential"`` (Vallado Table 8-4 at the
     WGS-84 geodetic height) or ``"none"``.  ``j2``: secular J2 drift of the orbit's angles
     (off by default: seed 000 flies a two-body orbit).
@@ -170,6 +171,11 @@ class EnvironmentModel:
 
         if cfg.field_model == "none":
             b_eci = np.zeros((n, 3))
+        elif cfg.field_model == "simplified_eq1":  # seed 001's Eq. (1), a circular orbit's frame
+            from .electromagnet import OrbitFrame, simplified_field_eci
+
+            phi = OrbitFrame.from_elements(cfg.elements, cfg.mu).angle(tt)
+            b_eci = simplified_field_eci(r, v, phi, cfg.elements.i)
         elif cfg.field_step > 0.0:
             b_eci = self._field_interpolated(tt)
         else:

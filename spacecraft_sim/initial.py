@@ -70,6 +70,27 @@ def spinner_initial_state(
 
 def initial_state(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
     """``(q0, omega0)`` of a loaded :class:`~spacecraft_sim.scenario.Scenario`."""
+    if scenario.spacecraft.get("initial_misalignment") is not None:
+        return magnet_initial_state(scenario)
     el = orbit_elements(scenario.orbit)
     r, v = elements_to_state(el, scenario.orbit["gravitational_parameter"])
     return spinner_initial_state(r, v, scenario.spacecraft["inertia"], scenario.spacecraft["initial"])
+
+
+def magnet_initial_state(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(q0, omega0)`` of seed 001's electromagnet (``spacecraft.initial_misalignment``): the dipole
+    ``asin(sine)`` from the scenario's own field at the epoch, by
+    :func:`spacecraft_sim.electromagnet.initial_state`."""
+    from .dynamics import RigidBody
+    from .electromagnet import MagnetAttitude, OrbitFrame
+    from .electromagnet import initial_state as magnet_state
+    from .simulate import environment_model
+
+    misalignment = scenario.spacecraft["initial_misalignment"]
+    frame = OrbitFrame.from_elements(orbit_elements(scenario.orbit), scenario.orbit["gravitational_parameter"])
+    b0 = environment_model(scenario).sample(0.0).b_eci[0]
+    moment = float(scenario.torques["residual_magnetic"]["moment"][1])
+    magnet = MagnetAttitude(RigidBody(scenario.spacecraft["inertia"]), moment, lambda _t: b0)
+    corotating = misalignment["angular_momentum"] == "zero_relative_to_orbit"
+    x0 = magnet_state(magnet, frame, math.asin(misalignment["sine"]), corotating=corotating)
+    return x0[:4], x0[4:]

@@ -100,7 +100,7 @@ ORBIT = Section(
 
 ENVIRONMENT = Section(
     {
-        "magnetic_field": default(Choice(("igrf", "dipole", "centred_dipole", "none")), "igrf"),
+        "magnetic_field": default(Choice(("igrf", "dipole", "centred_dipole", "simplified_eq1", "none")), "igrf"),
         "shadow": default(Choice(("cylindrical", "conical", "none")), "cylindrical"),
         "atmosphere": default(Choice(("exponential",)), "exponential"),
         "corotating_atmosphere": default(Flag(), True),
@@ -147,6 +147,18 @@ INITIAL = Section(
     "makes cone_angle with the spin axis (nutation).",
 )
 
+MISALIGNMENT = Section(
+    {
+        "sine": required(Q("", lo=0.0, hi=1.0)),
+        "angular_momentum": default(Choice(("zero_relative_to_orbit", "zero_inertial")), "zero_relative_to_orbit"),
+    },
+    doc="seed 001's electromagnet (instead of initial): the dipole (torques.residual_magnetic's "
+    "moment, along body +y or -y) at asin(sine) from the local field, tilted about the along-track "
+    "axis, with zero angular momentum relative to the orbit frame (the body turns with it) or in "
+    "inertial space (spacecraft_sim.electromagnet.initial_state); needs a circular orbit",
+)
+
+
 class Surfaces:
     """``arrs`` (the built-in ARRS geometry of seed 000, Fig. 1) or a surface model mapping
     (``spacecraft_sim.surfaces.FROM_DICT_LAYOUT``) whose lengths and angles may carry units."""
@@ -188,7 +200,8 @@ def _si_tree(value: Any, path: str, depth: int = 0) -> Any:
 SPACECRAFT = Section(
     {
         "inertia": required(Arr("kg*m**2", (3, 3))),
-        "initial": required(INITIAL),
+        "initial": optional(INITIAL),  # one of initial (a spinner) and initial_misalignment
+        "initial_misalignment": optional(MISALIGNMENT),
         "surfaces": optional(Surfaces()),
     },
     check=_check_inertia,
@@ -433,7 +446,12 @@ class Scenario:
 
 
 def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenario:
+    if isinstance(data, dict) and data.get("kind") == "tether":  # seed 001's tether: its own graph
+        from .scenario_tether import from_dict as tether_from_dict
+
+        return tether_from_dict(data, source_text=source_text, path=path)  # type: ignore[return-value]
     d = TOP.parse("", data)
+    _check_seed001(d)
     _check_epoch(d["epoch"], d["duration"], d["environment"]["magnetic_field"])
     step = d["step"]
     for name, cfg in d["sensors"].items():
@@ -491,6 +509,26 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
         path=path,
         raw=dict(data) if isinstance(data, dict) else {},
     )
+
+
+def _check_seed001(d: dict[str, Any]) -> None:
+    """The electromagnet's options (seed 001): one initial attitude, a circular orbit for Eq. (1)'s
+    orbit frame, a dipole along body y."""
+    sc = d["spacecraft"]
+    if (sc["initial"] is None) == (sc["initial_misalignment"] is None):
+        raise ScenarioError("spacecraft.initial", "give exactly one of initial (a spinner) and initial_misalignment")
+    circular = d["orbit"]["altitude"] is not None or (d["orbit"]["semi_major_axis"] is not None and not d["orbit"]["eccentricity"])
+    if d["environment"]["magnetic_field"] == "simplified_eq1" and not circular:
+        raise ScenarioError("environment.magnetic_field", "simplified_eq1 needs a circular orbit (orbit.altitude)")
+    if sc["initial_misalignment"] is not None:
+        if not circular:
+            raise ScenarioError("spacecraft.initial_misalignment", "needs a circular orbit (orbit.altitude)")
+        rm = d["torques"].get("residual_magnetic")
+        if rm is None or rm["moment"][1] == 0.0 or rm["moment"][0] != 0.0 or rm["moment"][2] != 0.0:
+            raise ScenarioError("spacecraft.initial_misalignment",
+                                "needs torques.residual_magnetic with its moment along body y ([0, M, 0])")
+        if d["environment"]["magnetic_field"] == "none":
+            raise ScenarioError("environment.magnetic_field", "none: initial_misalignment needs a field")
 
 
 IGRF_YEARS = (1900, 2030)

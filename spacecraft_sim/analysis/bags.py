@@ -106,3 +106,32 @@ def align(runs: list[RecordedRun]) -> tuple[np.ndarray, list[RecordedRun]]:
             )
         )
     return common, out
+
+
+def read_topics(path: str | Path, wanted: tuple[str, ...]) -> tuple[dict[str, list[tuple[int, object]]], str]:
+    """Every message of the ``wanted`` topics (header stamp in ns, decoded message), in stamp order,
+    and the scenario text of the bag's ``custom_data`` (for graphs other than the rigid body's,
+    e.g. seed 001's tether: ``/tether/state``, ``/control/tension``)."""
+    from rosbags.highlevel import AnyReader
+
+    path = Path(path)
+    out: dict[str, list[tuple[int, object]]] = {t: [] for t in wanted}
+    with AnyReader([path]) as reader:
+        conns = [c for c in reader.connections if c.topic in wanted]
+        missing = set(wanted) - {c.topic for c in conns}
+        if missing:
+            raise ValueError(f"{path}: no {', '.join(sorted(missing))} in the bag")
+        for con, _ts, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, con.msgtype)
+            stamp = int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
+            out[con.topic].append((stamp, m))
+    for msgs in out.values():
+        msgs.sort(key=lambda sm: sm[0])
+    text = ""
+    meta = path / "metadata.yaml"
+    if meta.exists():
+        import yaml
+
+        info = yaml.safe_load(meta.read_text()).get("rosbag2_bagfile_information", {})
+        text = (info.get("custom_data") or {}).get("spacecraft_sim.scenario", "")
+    return out, text

@@ -1,0 +1,137 @@
+"""Tether plant node (seed 001, ``kind: tether``): the subsatellite on its tether; owns ``/clock``.
+
+Lock-step: at step k the plant publishes ``/clock`` and ``/tether/state`` stamped ``t_k``; it waits
+for ``/control/tension`` stamped ``t_k`` (the tension controller's, or a user's), integrates
+Eqs. (3) to ``t_{k+1}`` with :class:`spacecraft_sim.tether_plant.TetherPlant` (the command held by
+``tension_hold``) and publishes again (``msgs_doc/topics/tether.md``).  A command missing for
+``input_timeout`` wall seconds stops the run naming the controller; at most ``RECORDER_WINDOW``
+steps run ahead of the recorder.
+
+Parameters: ``scenario_text`` (the scenario, as the runner passes it), the waits below.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+from geometry_msgs.msg import WrenchStamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from spacecraft_sim.scenario import loads
+from spacecraft_sim.tether_plant import TetherPlant
+
+from . import topics
+from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_stamp, stamp_ns
+from .main import run_node
+
+DEFAULTS: dict[str, Any] = {
+    "scenario_text": "",
+    "input_timeout": 20.0,
+    "startup_timeout": 30.0,
+    "min_clock_subscribers": 0,
+    "min_state_subscribers": 0,
+    "wait_for_controller": True,  # False (an external controller): start without its publisher
+    "wait_for_recorder": False,
+}
+JOINTS = ["length", "angle"]
+"""``/tether/state`` names: the tether length (m, m/s) and its angle from the local vertical (rad, rad/s)."""
+
+
+class TetherPlantNode(PlantBase):
+    def __init__(self, **kwargs: Any):
+        super().__init__(DEFAULTS, **kwargs)
+        p = self.param
+        scenario = loads(p("scenario_text"))
+        self.plant = TetherPlant(scenario)
+        self.step_ns, self.end_ns = scenario.step_ns, scenario.end_ns
+        self.min_clock_subs = int(p("min_clock_subscribers"))
+        self.min_state_subs = int(p("min_state_subscribers"))
+        self.wait_for_controller = bool(p("wait_for_controller"))
+        self.wait_for_recorder = bool(p("wait_for_recorder"))
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
+        self.state_pub = self.create_publisher(JointState, topics.TETHER_STATE, DATA_QOS)
+        self.commands: dict[int, float] = {}
+        self.command_sub = self.create_subscription(WrenchStamped, topics.TENSION_COMMAND, self.on_command, DATA_QOS)
+        self.recorded_ns = -1
+        if self.wait_for_recorder:
+            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
+
+    def waiting_for(self) -> list[str]:
+        missing = []
+        if self.clock_pub.get_subscription_count() < self.min_clock_subs:
+            missing.append(f"a subscriber to {topics.CLOCK} (the recorder)")
+        n = self.state_pub.get_subscription_count()
+        if n < self.min_state_subs:
+            missing.append(f"{self.min_state_subs - n} more subscriber(s) to {topics.TETHER_STATE}")
+        if self.wait_for_controller and self.command_sub.get_publisher_count() < 1:
+            missing.append(f"a publisher of {topics.TENSION_COMMAND} (node controller)")
+        return missing
+
+    def begin(self) -> None:
+        self.publish_state()
+        self.try_advance()
+
+    def on_tick(self) -> None:
+        self.try_advance()
+
+    def describe_stall(self, timeout: float) -> str:
+        t = self.t_ns * 1e-9
+        if self.t_ns not in self.commands:
+            return (f"no {topics.TENSION_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller is "
+                    "silent (node 'controller', or your external controller: see msgs_doc/topics/tether.md)")
+        if self.wait_for_recorder:
+            return (f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder')")
+        return f"stalled at t = {t:.3f} s"
+
+    def on_command(self, msg: WrenchStamped) -> None:
+        t_ns = stamp_ns(msg.header.stamp)
+        if t_ns >= self.t_ns:
+            self.commands[t_ns] = float(msg.wrench.force.x)
+            self.try_advance()
+
+    def on_progress(self, msg: Clock) -> None:
+        self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
+        self.try_advance()
+
+    def try_advance(self) -> None:
+        while self.started and not self.finished and not self.failure:
+            if self.t_ns not in self.commands:
+                return
+            if self.t_ns >= self.end_ns:
+                self.finished = True
+                self.wall_end = time.monotonic()
+                return
+            if self.wait_for_recorder and self.recorded_ns < self.t_ns - RECORDER_WINDOW * self.step_ns:
+                return
+            try:
+                self.plant.advance(self.commands.pop(self.t_ns))
+            except FloatingPointError as e:
+                self.fail(str(e))
+                return
+            self.k, self.t_ns = self.plant.k, self.plant.t_ns
+            self.last_progress = time.monotonic()
+            self.publish_state()
+
+    def publish_state(self) -> None:
+        clock = Clock()
+        set_stamp(clock.clock, self.t_ns)
+        self.send(self.clock_pub, clock)
+        state = JointState()
+        set_stamp(state.header.stamp, self.t_ns)
+        state.header.frame_id = "orbit"
+        state.name = JOINTS
+        p = self.plant
+        state.position = [p.length, p.angle]
+        state.velocity = [p.length_rate, p.angle_rate]
+        self.send(self.state_pub, state)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(TetherPlantNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

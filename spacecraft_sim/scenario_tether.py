@@ -1,0 +1,168 @@
+"""Tether scenarios (``kind: tether``): seed 001's second note (Eades), a subsatellite on a
+massless extensible tether from a station in a circular orbit, in the orbit plane.
+
+Read by :func:`spacecraft_sim.scenario.from_dict` when the top level says ``kind: tether``; the
+same bounds and the same one-error-per-problem rule as every scenario (``spacecraft_sim.schema``).
+See ``scenarios/tether.yaml`` for a commented example.  The graph is its own (``nodes/graph_tether``):
+the tether plant (``/clock``, ``/tether/state``), the tension controller (``/control/tension``) and
+the recorder.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import yaml
+
+from . import tether as te
+from .constants import MU_EARTH, R_EARTH
+from .schema import Choice, Flag, Int, Q, ScenarioError, Section, Text, default, optional, required
+
+ANGLE = dict(unit="rad", display="deg")
+
+TETHER_TOP = Section(
+    {
+        "kind": required(Choice(("tether",))),
+        "name": required(Text()),
+        "description": default(Text(), ""),
+        "duration": required(Q("s", lo=0.0, lo_open=True, hi=365 * 86400.0)),
+        "step": required(Q("s", lo=0.0, lo_open=True)),
+        "integration_step": optional(Q("s", lo=0.0, lo_open=True)),
+        "station": required(Section({
+            "mass": required(Q("kg", lo=0.0, lo_open=True)),
+            "altitude": required(Q("m", lo=0.0, lo_open=True, display="km")),
+            "gravitational_parameter": default(Q("m**3/s**2", lo=0.0, lo_open=True), MU_EARTH),
+        }, doc="m1 on a circular orbit of radius r1 = R_earth + altitude")),
+        "subsatellite": required(Section({"mass": required(Q("kg", lo=0.0, lo_open=True))})),
+        "tether": required(Section({
+            "max_length": required(Q("m", lo=0.0, lo_open=True, display="km")),
+            "initial_length": required(Q("m", lo=0.0, lo_open=True, display="km")),
+            "initial_angle": required(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE)),
+            # default: on the law of Eq. (10) at the initial angle, l_dot = K_sigma(theta0) n l0
+            "initial_length_rate": optional(Q("m/s")),
+            "initial_angle_rate": default(Q("rad/s", display="deg/s"), 0.0),
+        }, doc="l from the station, theta from the local vertical (up) toward along-track")),
+        "controller": required(Section({
+            "type": required(Choice(("angle_hold", "external"))),
+            "angle": required(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE)),
+        }, doc="angle_hold: the tension law of Eq. (8) for the angle (the note's theta); external: "
+               "a user's node on /control/tension")),
+        "plant": default(Section({
+            # linear: the tension extrapolated from the last two commands across a step (second
+            # order, as plant.torque_hold: linear); zoh: held constant
+            "tension_hold": default(Choice(("linear", "zoh")), "linear"),
+            "input_timeout": default(Q("s", lo=0.0, lo_open=True), 20.0),
+        }), {}),
+        "recorder": default(Section({
+            "enabled": default(Flag(), True),
+            "chunk_size": default(Int(lo=4096, hi=1 << 30), 262144),
+        }), {}),
+    },
+)
+
+
+@dataclass(frozen=True)
+class TetherScenario:
+    """A validated tether scenario, SI throughout; the attributes the runner and the CLI read
+    (``step_ns``, ``steps``, ``end_ns``, ``plant``, ``recorder``, ``controller``, ...) as for a
+    :class:`~spacecraft_sim.scenario.Scenario`."""
+
+    name: str
+    description: str
+    duration: float
+    step: float
+    integration_substeps: int
+    station: dict[str, Any]
+    subsatellite: dict[str, Any]
+    tether: dict[str, Any]
+    controller: dict[str, Any]
+    plant: dict[str, Any]
+    recorder: dict[str, Any]
+    source_text: str = ""
+    path: str = ""
+    raw: dict[str, Any] = field(default_factory=dict, repr=False)
+    kind: str = "tether"
+    torques: dict[str, Any] = field(default_factory=dict)
+    sensors: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def step_ns(self) -> int:
+        return round(self.step * 1e9)
+
+    @property
+    def steps(self) -> int:
+        return int(math.floor(self.duration * 1e9 / self.step_ns + 1e-9))
+
+    @property
+    def end_ns(self) -> int:
+        return self.steps * self.step_ns
+
+    @property
+    def integration_step_ns(self) -> int:
+        return self.step_ns // self.integration_substeps
+
+    @property
+    def orbit_radius(self) -> float:
+        """``r1``, m."""
+        return R_EARTH + self.station["altitude"]
+
+    @property
+    def orbit_rate(self) -> float:
+        """``phi1_dot = (mu / r1^3)^(1/2)``, rad/s."""
+        return math.sqrt(self.station["gravitational_parameter"] / self.orbit_radius**3)
+
+    @property
+    def reduced_mass(self) -> float:
+        return te.reduced_mass(self.station["mass"], self.subsatellite["mass"])
+
+    @property
+    def max_length(self) -> float:
+        return self.tether["max_length"]
+
+    @property
+    def lambda_max(self) -> float:
+        """``lambda_m = l_max / r1``."""
+        return self.max_length / self.orbit_radius
+
+    def initial_rates(self) -> tuple[float, float]:
+        """``(l_dot, theta_dot)`` at the start, m/s and rad/s."""
+        t = self.tether
+        l_dot = t["initial_length_rate"]
+        if l_dot is None:
+            l_dot = float(te.k_sigma(t["initial_angle"])) * self.orbit_rate * t["initial_length"]
+        return l_dot, t["initial_angle_rate"]
+
+    def with_overrides(self, **changes: Any) -> TetherScenario:
+        """A copy with top-level raw fields replaced (re-validated), as ``Scenario.with_overrides``."""
+        raw = dict(self.raw)
+        raw.update(changes)
+        text = yaml.safe_dump(raw, sort_keys=False) if changes else self.source_text
+        return from_dict(raw, source_text=text, path=self.path)
+
+
+def from_dict(data: object, *, source_text: str = "", path: str = "") -> TetherScenario:
+    d = TETHER_TOP.parse("", data)
+    if d["step"] > d["duration"]:
+        raise ScenarioError("step", f"{d['step']} s is larger than the duration {d['duration']} s")
+    if round(d["step"] * 1e9) < 1000:
+        raise ScenarioError("step", "must be at least 1 microsecond")
+    integ = d["integration_step"] or d["step"]
+    sub = d["step"] / integ
+    if integ > d["step"] or abs(sub - round(sub)) > 1e-9 * sub:
+        raise ScenarioError("integration_step", "must divide step into a whole number of integration steps")
+    t = d["tether"]
+    if t["initial_length"] > t["max_length"]:
+        raise ScenarioError("tether.initial_length", "must be at most tether.max_length")
+    r1 = R_EARTH + d["station"]["altitude"]
+    if t["max_length"] >= 0.1 * r1:
+        raise ScenarioError("tether.max_length", f"must be below a tenth of the orbit radius ({0.1 * r1:.0f} m): "
+                            "Eqs. (7)-(10) are first order in l / r1")
+    return TetherScenario(
+        name=d["name"], description=d["description"], duration=d["duration"], step=d["step"],
+        integration_substeps=max(1, round(sub)), station=d["station"], subsatellite=d["subsatellite"],
+        tether=t, controller=d["controller"], plant={**d["plant"], "exchange": "held"},
+        recorder={**d["recorder"], "windows": "all", "record_step": None},
+        source_text=source_text, path=path, raw=dict(data) if isinstance(data, dict) else {},
+    )
