@@ -286,3 +286,38 @@ def test_a_full_disk_mid_run_stops_it_with_one_error_and_a_recoverable_bag(tmp_p
     stamps = sorted(ts for ts, _ in read_bag(tmp_path / "recovered")["/plant/state"])
     wanted = list(range(0, kept_ns + 1, 100_000_000))
     assert len(wanted) > 10 and stamps[: len(wanted)] == wanted
+
+
+_SLOW_PLANT_EXIT = """
+import atexit, sys, time
+
+def _linger():
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    if spec is not None and spec.name == "spacecraft_sim_nodes.plant":
+        time.sleep(4.0)  # the plant's process is slow to go, after its last step
+        open(MARK, "w").close()
+
+atexit.register(_linger)
+"""
+
+
+@pytest.mark.ros
+def test_a_recorder_that_finishes_before_the_plant_exits_is_a_finished_run(tmp_path):
+    """Fault 3 of the reliability issue: the recorder finishes the bag and exits 0 while the
+    plant's process is still on its way out (delayed here by 4 s at its exit): the run is
+    finished, exit 0 -- not ``FAILED: recorder exited with code 0``."""
+    hook = tmp_path / "hook"
+    hook.mkdir()
+    mark = tmp_path / "plant-lingered"
+    (hook / "sitecustomize.py").write_text(f"MARK = {str(mark)!r}\n" + _SLOW_PLANT_EXIT)
+    path = short_scenario(tmp_path, "5 s")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(hook), os.environ.get("PYTHONPATH", "")]))
+    env.pop("ROS_DOMAIN_ID", None)
+    t0 = time.monotonic()
+    res = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--bag",
+                          str(tmp_path / "bag"), "--layout", "multi", "--no-progress"],
+                         capture_output=True, text=True, timeout=180, env=env, cwd=str(tmp_path))
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert res.stdout.startswith("finished"), res.stdout
+    assert mark.exists() and time.monotonic() - t0 > 4.0  # the plant's exit was delayed indeed
+    assert len(read_bag(tmp_path / "bag")["/plant/state"]) == 51

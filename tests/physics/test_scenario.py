@@ -1,6 +1,7 @@
 """Scenario loading: the paper's units convert once to SI; each bad input gets one clear error."""
 
 import copy
+import re
 from pathlib import Path
 
 import numpy as np
@@ -83,6 +84,14 @@ REJECTED = [
     ("epoch", "yesterday", "epoch", "ISO-8601"),
     ("epoch", "2031-01-01T00:00:00Z", "epoch", "IGRF-14"),
     ("environment.magnetic_field", "igrf99", "environment.magnetic_field", "not one of"),
+    ("spacecraft.initial.spin_rate", "1e5 rpm", "spacecraft.initial.spin_rate", "out of range"),
+    ("spacecraft.initial.spin_rate", "500 rpm", "spacecraft.initial.spin_rate", "integration step"),
+    ("spacecraft.inertia", {"value": [[1e-6, 0, 0], [0, 1e-6, 0], [0, 0, 1e-6]], "unit": "kg*m^2"},
+     "spacecraft.inertia", "out of range"),
+    ("torques.residual_magnetic.moment", {"value": [1e9, 0, 0], "unit": "A*m^2"},
+     "torques.residual_magnetic.moment", "out of range"),
+    ("torques.residual_magnetic.moment", {"value": [1e7, 0, 0], "unit": "A*m^2"},
+     "torques.residual_magnetic", "the integrator cannot follow"),
 ]
 
 
@@ -131,3 +140,27 @@ def test_validator_never_crashes_on_generated_input(path, value):
         sc.from_dict(d)
     except sc.ScenarioError as exc:
         assert exc.path == "" or exc.path.split(".")[0] in d or exc.path in ("step", "integration_step")
+
+
+def _readme_rows():
+    """The rows of the README's "Bad scenarios" table: (field, value as written, error)."""
+    text = (ROOT / "README.md").read_text()
+    table = text[text.index("## Bad scenarios"):]
+    rows = []
+    for line in table.splitlines():
+        m = re.match(r"^\| `([^`]+)` = (.*?) \| (.*) \|$", line)
+        if m:
+            rows.append(m.groups())
+    return rows
+
+
+def test_the_readme_table_is_what_the_validator_says():
+    """Every row of the README's table is a row of REJECTED, with the exact error the validator
+    gives today, and every row of REJECTED is in the README."""
+    rows = _readme_rows()
+    assert len(rows) == len(REJECTED)
+    for (field, written, error), (r_field, r_value, _named, _phrase) in zip(rows, REJECTED, strict=True):
+        assert (field, written) == (r_field, "deleted" if r_value is DELETE else repr(r_value))
+        with pytest.raises(sc.ScenarioError) as info:
+            sc.from_dict(mutate(r_field, r_value))
+        assert str(info.value) == error
