@@ -60,7 +60,14 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-bag", action="store_true", help="run without recording")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.add_argument("--domain-id", type=_domain_id, metavar="N",
-                     help="preferred ROS domain id, 0 to 232 (a free one of 101-232 is taken otherwise)")
+                     help="run in ROS domain N, 0 to 232 -- exactly N: an error if another run holds it "
+                     "(default: the first free one of 101-232); the domain and the environment a node "
+                     "needs to join are printed on stderr (a line 'export ROS_DOMAIN_ID=...')")
+    run.add_argument("--without", action="append", default=[], metavar="NODE",
+                     help="run the graph without this node (repeatable; e.g. torque_solar_pressure) and wait "
+                     "for a replacement: its params file is written and the command to start it printed")
+    run.add_argument("--replacement-timeout", type=float, default=120.0, metavar="S",
+                     help="with --without: how long the plant waits at start-up for the replacements (default 120)")
     g = sub.add_parser("graph", help="print the nodes and their ROS parameters for a scenario")
     g.add_argument("scenario")
     n = sub.add_parser("node", help="run one node alone, e.g. to replace it by hand")
@@ -286,8 +293,9 @@ def _main(argv: list[str] | None = None) -> int:
                 file=sys.stderr, flush=True,
             )
         try:
-            result = run(scenario, bag, layout=args.layout, progress=not args.no_progress, domain_id=args.domain_id)
-        except (FileExistsError, RuntimeError) as exc:
+            result = run(scenario, bag, layout=args.layout, progress=not args.no_progress, domain_id=args.domain_id,
+                         without=args.without, replacement_timeout=args.replacement_timeout)
+        except (FileExistsError, RuntimeError, ValueError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         print(result.summary())

@@ -11,12 +11,16 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from spacecraft_sim.bag.qos import qos_profile_dict
+
+from . import topics
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 
 DEPTH = 200
 """History depth of every data topic.  The plant runs at most ``RECORDER_WINDOW`` steps ahead of
 the recorder, so a reliable writer never has to overwrite a sample a reader has not acknowledged."""
 RECORDER_WINDOW = 50
+END_WATCH_S = 0.5
+"""Seconds between a node's checks of the end-of-run signal (``/clock`` without a publisher)."""
 RECORDER_WINDOWS = 20
 """The windowed plant runs at most this many windows ahead of the recorder (each window one message
 per topic, so the histories stay within ``DEPTH``)."""
@@ -84,6 +88,18 @@ class SimNode(Node):
         self.failure: str | None = None
         self.finished = False
         self.sent: dict[str, int] = {}
+        self._clock_seen = False
+        if name not in ("plant", "recorder"):  # those two end the run themselves
+            self.create_timer(END_WATCH_S, self._watch_for_the_end)
+
+    def _watch_for_the_end(self) -> None:
+        """The end-of-run signal (msgs_doc/README.md): once ``/clock`` has had a publisher, its
+        having none any more means the plant has exited -- the run is over, this node finishes
+        (exit 0), also when it was started by hand or by another program."""
+        if self.count_publishers(topics.CLOCK):
+            self._clock_seen = True
+        elif self._clock_seen and not self.finished and self.failure is None:
+            self.finished = True
 
     def send(self, publisher: Any, msg: Any) -> None:
         """Publish and count (the runner compares what was sent with what the bag holds)."""

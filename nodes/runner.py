@@ -17,12 +17,13 @@ import ctypes
 import importlib
 import os
 import shutil
+import shlex
 import signal
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,6 +39,8 @@ from .main import make_executor
 DRAIN_TIMEOUT = 15.0
 STARTUP_TIMEOUT = 30.0
 """The plant's start-up wait (``startup_timeout``)."""
+REPLACEMENT_TIMEOUT = 120.0
+"""``--without NODE``: the plant's start-up wait for a replacement started by hand."""
 WATCHDOG_MARGIN = 15.0
 
 
@@ -127,16 +130,27 @@ def run(
     layout: str = "single",
     progress: bool = True,
     domain_id: int | None = None,
+    without: Sequence[str] = (),
+    replacement_timeout: float = REPLACEMENT_TIMEOUT,
 ) -> RunResult:
+    """Run ``scenario``'s graph.  ``without``: node names left out, each to be replaced by a node
+    started by someone else (the plant waits up to ``replacement_timeout`` at start-up for it to
+    match; its params file is written and the command to start it printed on stderr)."""
     bag_s = str(bag) if bag is not None else None
     if bag_s is not None and Path(bag_s).exists() and (not Path(bag_s).is_dir() or any(Path(bag_s).iterdir())):
         raise FileExistsError(f"bag folder {bag_s} exists already; choose another --bag")
     specs = graph(scenario, bag_s)
+    removed = _leave_out(specs, without)
+    specs = [s for s in specs if s not in removed]
     lease = domain.acquire(domain_id)
     print(f"spacecraft-sim: ROS domain {lease.domain_id}, localhost only", file=sys.stderr, flush=True)
+    print(joining_environment(lease), file=sys.stderr, flush=True)  # machine-readable: how to join
+    replacements = None
     try:
         if layout not in ("single", "multi"):
             raise ValueError(f"layout must be single or multi, got {layout!r}")
+        if removed:
+            replacements = _await_replacements(removed, specs, lease, replacement_timeout)
         runner = _run_single if layout == "single" else _run_multi
         result = runner(scenario, specs, bag_s, lease, progress)
         result.domain_id = lease.domain_id
@@ -144,6 +158,41 @@ def run(
         return result
     finally:
         lease.release()
+        if replacements is not None:
+            shutil.rmtree(replacements, ignore_errors=True)
+
+
+def joining_environment(lease: domain.DomainLease) -> str:
+    """The one shell line that puts a process in a run's ROS domain with its transport settings
+    (machine-readable: ``export NAME=value ...``)."""
+    env: dict[str, str] = {}
+    lease.apply(env)
+    return "export " + " ".join(f"{k}={shlex.quote(v)}" for k, v in sorted(env.items()))
+
+
+def _leave_out(specs: list[NodeSpec], without: Sequence[str]) -> list[NodeSpec]:
+    names = {s.name: s for s in specs}
+    allowed = sorted(n for n in names if n not in ("plant", "recorder"))
+    for name in without:
+        if name not in allowed:
+            raise ValueError(f"--without {name}: not a node this graph can run without (allowed: {', '.join(allowed)}; "
+                             "the plant and the recorder are the run itself)")
+    return [names[n] for n in dict.fromkeys(without)]
+
+
+def _await_replacements(removed: list[NodeSpec], specs: list[NodeSpec], lease: domain.DomainLease,
+                        timeout: float) -> Path:
+    """Write the left-out nodes' params files, give the plant ``timeout`` at start-up for their
+    replacements to match, and tell the user how to start them."""
+    folder = Path(tempfile.mkdtemp(prefix="spacecraft_sim-replace-"))
+    plant = next(s for s in specs if s.name == "plant")
+    plant.params["startup_timeout"] = max(float(plant.params.get("startup_timeout", STARTUP_TIMEOUT)), timeout)
+    for spec in removed:
+        params = folder / f"{spec.name}.yaml"
+        params.write_text(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}, sort_keys=False))
+        print(f"waiting up to {timeout:g} s for a replacement of node '{spec.name}', e.g.: "
+              f"spacecraft-sim node {spec.module} --ros-args --params-file {params}", file=sys.stderr, flush=True)
+    return folder
 
 
 # --- one process -----------------------------------------------------------------------------
