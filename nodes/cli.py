@@ -86,6 +86,9 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--sensitivity", action="store_true",
                    help="add the table of how the end deviations move with each of the paper's unknowns")
     d.add_argument("--no-progress", action="store_true")
+    d.add_argument("--convention", choices=("paper", "native"), default="paper",
+                   help="read phi and psi in seed 000's inertial frame (paper, the default: eci turned "
+                   "180 deg about X, docs/table2.md) or in eci (native)")
     cr = sub.add_parser("control-report", help="settling time and dipole energy of closed-loop bags")
     cr.add_argument("bags", nargs="+")
     for kind, what in (("electromagnet", "sin(psi) against time (Figs. 4-5), amplitude, frequency, pendulum factor, "
@@ -441,12 +444,13 @@ def _deviations(args: argparse.Namespace) -> int:
         return 2
     _end_start_up()
     report = write_report(bags, out, reference=reference, tolerance_arcsec=args.tolerance,
-                          scenario_path=args.scenario)
+                          scenario_path=args.scenario, convention=args.convention)
     if args.sensitivity and args.scenario:
         from spacecraft_sim.analysis.sensitivity import sensitivity, to_markdown
 
         scenario = _load(args.scenario, args.duration)
-        table = to_markdown(sensitivity(scenario, jobs=args.jobs or 2), scenario.duration / 60)
+        table = to_markdown(sensitivity(scenario, jobs=args.jobs or 2, convention=args.convention),
+                            scenario.duration / 60)
         with report.open("a") as f:
             f.write("\n## Sensitivity to the paper's unknowns\n\n"
                     "Plain-loop runs (the same physics as the graph), one unknown moved at a time:\n\n" + table)

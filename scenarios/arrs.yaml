@@ -7,12 +7,18 @@ name: arrs
 description: ARRS spinner, seed 000 Table 1, the five environmental torques
 
 # ASSUMED: the paper gives the phasing ("3:00 a.m. or 3:00 p.m." nodes for RAAN 45 deg) but no date
-# or time of day.  Its solar torque acts from the start, so the run starts on the sunlit side: the
-# descending node (where the run starts, heading south) at 3 p.m., the ascending node at 3 a.m.,
-# which puts the sun at right ascension ~180 deg (a September equinox).  The year is the paper's era
-# (IGRF at 1975).  The time of day (the ground track's longitude) is the one whose eddy-current spin
-# decay best matches the paper's own Table 2 column (least squares over 5..45 min; README).
-epoch: "1975-09-23T00:20:00Z"
+# or time of day.  The ascending node at 3 p.m. (the descending node, where the run starts heading
+# south, at 3 a.m.) puts the sun at right ascension ~0 deg, a March equinox: the sun on the +y (panel)
+# side of the orbit plane, as the paper's solar model assumes ("the sun never shines on the end
+# opposite the solar panels").  Of the two phasings it is the one that gives the paper's delta-phi
+# signs of every column together (with the spin axis along +orbit normal and phi, psi read in the
+# paper's inertial frame, the report's --convention paper; docs/table2.md has the runs).
+# ASSUMED, with it: the paper reads phi and psi in an inertial frame turned 180 deg about X (its
+# Y, Z = our -Y, -Z): that flips delta-phi and delta-psi of every column, never delta-theta.  The
+# year is the paper's era (IGRF at 1975).  FITTED: the time of day (the ground track's longitude) is
+# the one whose eddy-current spin decay best matches the paper's own Table 2 column (least squares
+# over 5..45 min; README); 12:31 UTC on 21 March turns the Earth as 00:20 UTC on 23 September did.
+epoch: "1975-03-21T12:31:00Z"
 duration: 45 min        # the paper's Tables 2-3 run to 45 min
 step: 60 s              # exchange window of the node graph: 600 RK4 steps a message (plant.exchange: stages)
 integration_step: 0.1 s # the plant's RK4 step (a whole fraction of step); every torque at every stage
@@ -34,7 +40,9 @@ environment:
   # linearly to 45 min), i.e. no eclipse in its runs; cylindrical / conical model the shadow.
   shadow: none
   atmosphere: exponential
-  corotating_atmosphere: true
+  # ASSUMED (the paper's own model): "the direction of the stream is in the orbit plane" -- no
+  # co-rotation of the atmosphere (true raises the aerodynamic peak by 1.54 here).
+  corotating_atmosphere: false
   solar_constant: 1396 W/m^2    # the paper's E0
   solar_pressure: 1e-7 lb/ft^2  # the paper's constant P_e (E0/c would be 4.66e-6 Pa); 0 in shadow
 
@@ -43,12 +51,19 @@ spacecraft:
   initial:
     spin_rate: 3 rpm                  # Table 1
     tilt_from_orbit_normal: 7.5 deg   # "principal y axis misaligned to the orbit normal by ~7.5 deg"
-    tilt_azimuth: 270 deg             # ASSUMED: tilted toward -along-track at the epoch (see README)
+    tilt_azimuth: 225 deg             # FITTED: of 8 azimuths 45 deg apart, the best least-squares fit to the paper's gravity-gradient columns (docs/table2.md)
     cone_angle: 0.61 deg              # "a cone angle of 0.61 deg was obtained"
     spin_phase: 0 deg                 # ASSUMED
   # Fig. 1's craft (hexagonal cylinder, six solar panels at the +y end): the built-in model, whose
   # dimensions are ASSUMED (docs/pressure_torques.md) to give the paper's torque magnitudes.
-  surfaces: arrs
+  # The paper's two magnitudes that its geometry cannot give are FITTED, each once (docs/table2.md):
+  # panel_cant -- FITTED: the windmill twist of the six panels about their centre lines, to the
+  #   paper's solar spin-up at 45 min (delta-theta +122.6 arcsec; Fig. 1's mirror-symmetric panels
+  #   give none);
+  # drag_coefficient -- FITTED: C of Eq. (12) (the torque goes with C rho), so that the aerodynamic
+  #   peak over one orbit is the paper's 3.0e-6 ft-lb (Fig. 8); at C = 2 that is the density
+  #   0.69 x CIRA-72's 6.967e-13 kg/m^3.
+  surfaces: {builtin: arrs, panel_cant: 0.19405 deg, drag_coefficient: 1.385}
 
 torques:
   residual_magnetic:
@@ -66,6 +81,11 @@ torques:
     magnitude: 2.75e-6 ft-lb      # the paper's constant solar torque magnitude (direction from the geometry)
   aerodynamic:
     dissipative: false            # the paper drops Eq. (11)'s dissipative term (1e-4 of the pressure term)
+    # ASSUMED (the paper's own model): Eq. (12) takes the panels as a solid disk, so the fitted panel
+    # twist acts on the solar torque only.  With the twist here too (true) the flow, within 7.5 deg
+    # of the panels' plane, windmills the craft: aerodynamic delta-theta -54 arcsec at 45 min
+    # against the paper's +0.5 (docs/table2.md) -- the paper's spin-up is not a twist both see.
+    windmill: false
 
 plant:
   exchange: stages      # windowed: torques at every RK4 stage, corrected to tolerance (held: one per step)

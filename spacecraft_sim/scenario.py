@@ -168,6 +168,21 @@ class Surfaces:
 
         if value == "arrs":
             return {"builtin": "arrs"}
+        if isinstance(value, dict) and value.get("builtin") == "arrs":
+            # the built-in ARRS with its open parameters: {builtin: arrs, panel_cant: 0.2 deg,
+            # drag_coefficient: 2} (spacecraft_sim.surfaces.arrs_surface_model)
+            from .surfaces import arrs_surface_model
+
+            unknown = sorted(set(value) - {"builtin", "panel_cant", "drag_coefficient"})
+            if unknown:
+                raise ScenarioError(f"{path}.{unknown[0]}", "unknown field of the built-in arrs "
+                                    "(panel_cant, drag_coefficient)")
+            d = _si_tree(value, path)
+            try:
+                arrs_surface_model(**{k: float(v) for k, v in d.items() if k != "builtin"})
+            except (SurfaceModelError, TypeError, ValueError) as exc:
+                raise ScenarioError(path, str(exc)) from None
+            return d
         try:
             d = _si_tree(value, path)
             SurfaceModel.from_dict(d)  # validate now: one error naming the field
@@ -233,9 +248,11 @@ TORQUES = Named(
             "constant magnitude (seed 000's 2.75e-6 ft-lb), keeping its direction",
         ),
         "aerodynamic": Section(
-            {"dissipative": default(Flag(), False)},
+            {"dissipative": default(Flag(), False), "windmill": default(Flag(), True)},
             doc="seed 000 Eq. (12) over the surfaces facing the flow (both shadow regimes); "
-            "dissipative: the second term of Eq. (11)",
+            "dissipative: the second term of Eq. (11); windmill: false flies the built-in ARRS with "
+            "untwisted panels here (its panel_cant in the solar torque only: the paper's Eq. 12 "
+            "takes the panels as a solid disk)",
         ),
         "magnetic_actuator": Section(
             {

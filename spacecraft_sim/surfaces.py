@@ -234,7 +234,14 @@ class PanelRing:
     centred at azimuth ``phase + 2 pi k / n``, in the plane through ``centre`` perpendicular to
     ``axis``; it extends ``length`` (m) outwards.  ``tilt`` (rad) turns each panel about its root edge,
     the tip towards ``+axis`` for ``tilt > 0``.  The front face (normal ``+axis`` at zero tilt) takes
-    ``front_optics``, the back face ``back_optics`` (default: the front's)."""
+    ``front_optics``, the back face ``back_optics`` (default: the front's).
+
+    ``cant`` (rad) turns every panel by the same angle about its own centre line (the radial line from
+    the middle of its root edge outwards), right-handed about the outward direction: the windmill
+    twist.  It keeps the ring's ``n``-fold symmetry but breaks its mirror planes, so that a uniform
+    flux from off the axis gives a mean torque about the axis (seed 000's solar spin-up); with
+    ``cant > 0`` the front normal leans towards ``-(axis x radial)`` and light on the front spins the
+    ring up about ``+axis``."""
 
     inner_radius: float
     width: float
@@ -248,6 +255,7 @@ class PanelRing:
     back_optics: Optics | None = None
     reference: Vec | None = None
     name: str = "panels"
+    cant: float = 0.0
 
     def __post_init__(self) -> None:
         nm = self.name
@@ -266,6 +274,10 @@ class PanelRing:
         if abs(tilt) >= math.pi / 2:
             raise SurfaceModelError(f"{nm}.tilt: must lie in (-pi/2, pi/2), got {tilt!r}")
         object.__setattr__(self, "tilt", tilt)
+        cant = _finite(self.cant, f"{nm}.cant")
+        if abs(cant) >= math.pi / 2:
+            raise SurfaceModelError(f"{nm}.cant: must lie in (-pi/2, pi/2), got {cant!r}")
+        object.__setattr__(self, "cant", cant)
         object.__setattr__(self, "phase", _finite(self.phase, f"{nm}.phase"))
         azimuth_frame(self.axis, self.reference)
 
@@ -280,6 +292,8 @@ class PanelRing:
         radial = math.cos(th) * u + math.sin(th) * w
         tang = np.cross(a, radial)
         out = math.cos(self.tilt) * radial + math.sin(self.tilt) * a
+        if self.cant:  # about the centre line ``out``: tang -> cos(c) tang + sin(c) (out x tang)
+            tang = math.cos(self.cant) * tang + math.sin(self.cant) * np.cross(out, tang)
         root = np.asarray(self.centre) + self.inner_radius * radial
         hw = 0.5 * self.width
         return np.array(
@@ -627,7 +641,7 @@ _PART_FIELDS: dict[str, dict[str, str]] = {
                  "name": "str"},
     "panel_ring": {"inner_radius": "num", "width": "pos", "length": "pos", "centre": "vec", "axis": "vec",
                    "n": "int", "tilt": "num", "phase": "num", "front_optics": "opt", "back_optics": "opt",
-                   "reference": "vec", "name": "str"},
+                   "reference": "vec", "name": "str", "cant": "num"},
     "flat_panel": {"width": "pos", "length": "pos", "centre": "vec", "normal": "vec", "width_direction": "vec",
                    "front_optics": "opt", "back_optics": "opt", "two_sided": "bool", "name": "str"},
     "disk": {"radius": "pos", "centre": "vec", "normal": "vec", "optics": "opt", "back_optics": "opt",
@@ -665,6 +679,7 @@ parts:                         # SI: m, rad
     centre: [0, 0.6, 0]        # on the axis, in the plane of the panel roots
     axis: [0, 1, 0]
     tilt: 0.0
+    cant: 0.0                  # windmill twist of every panel about its centre line (rad)
     phase: 0.0
     front_optics: {...}
     back_optics: {...}         # optional
@@ -746,7 +761,7 @@ ARRS_REFLECTION = 0.1
 
 
 def arrs_surface_model(circular: bool = False, eps0: float = ARRS_REFLECTION,
-                       drag_coefficient: float = 2.0) -> SurfaceModel:
+                       drag_coefficient: float = 2.0, panel_cant: float = 0.0) -> SurfaceModel:
     """The ARRS of seed 000, Fig. 1: a hexagonal cylinder (spin axis body +y) with a ring of six
     rectangular solar panels in the plane of its +y end, one on each face, extending radially.
 
@@ -759,6 +774,9 @@ def arrs_surface_model(circular: bool = False, eps0: float = ARRS_REFLECTION,
     0.1.  They give seed 000's solar torque, 2.75e-6 ft lb (3.76e-6 N m with P = 4.788e-6 Pa, the sun
     45 degrees above the spin plane on the panel side) and its aerodynamic peak, 3.0e-6 ft lb
     (4.03e-6 N m at 500 km: rho = 6.967e-13 kg/m^3, V = 7612.6 m/s, C = 2, angle of attack 5 degrees).
+
+    ``panel_cant`` (rad): the windmill twist of every panel (:class:`PanelRing`'s ``cant``), zero in
+    Fig. 1; ``scenarios/arrs.yaml`` fits it to the paper's solar spin-up (``docs/table2.md``).
     """
     optics = Optics.from_reflection_coefficient(eps0)
     W, L, L2 = ARRS_SIDE, ARRS_CYLINDER_LENGTH, ARRS_L2
@@ -771,7 +789,7 @@ def arrs_surface_model(circular: bool = False, eps0: float = ARRS_REFLECTION,
         body = Cylinder(W, L, (0, 1, 0), (0, centre_y, 0), 6, optics, name="body")
         inner = body.apothem
     panels = PanelRing(inner, ARRS_PANEL_WIDTH, ARRS_PANEL_LENGTH, (0, L2, 0), (0, 1, 0), 6,
-                       front_optics=optics, name="solar_panels")
+                       front_optics=optics, name="solar_panels", cant=panel_cant)
     return SurfaceModel((body, panels), drag_coefficient, name="ARRS" + (" (circular)" if circular else ""))
 
 

@@ -138,6 +138,85 @@ def deviations(t: ArrayLike, q_run: ArrayLike, q_ref: ArrayLike) -> Deviations:
     return Deviations(t, d_psi, d_phi, d_theta)
 
 
+CONVENTIONS = ("paper", "native")
+"""How the report reads phi and psi: ``native`` in the project's ECI frame; ``paper`` in seed 000's
+inertial frame, found to be ECI turned 180 deg about X (its Y, Z = our -Y, -Z; ``docs/table2.md``)."""
+
+
+def in_convention(dev: Deviations, convention: str) -> Deviations:
+    """``dev`` read in ``convention`` (:data:`CONVENTIONS`).
+
+    Turning the inertial frame by 180 deg about X_I changes the 3-1-2 angles exactly to
+    ``(pi - psi, -phi, theta + pi)``: the body y axis ``(x, y, z)`` becomes ``(x, -y, -z)``, so
+    ``phi = asin(y_z)`` and ``psi = atan2(-y_x, y_y)`` change sign (``psi`` about pi) and ``theta``
+    only shifts by pi.  Deviations of two runs read in that frame are therefore ``(-d_psi, -d_phi,
+    d_theta)`` -- for every column at once, never delta-theta.
+    """
+    if convention == "native":
+        return dev
+    if convention != "paper":
+        raise ValueError(f"convention must be one of {CONVENTIONS}, got {convention!r}")
+    return Deviations(dev.t, -dev.d_psi, -dev.d_phi, dev.d_theta.copy())
+
+
+def running_mean(t: ArrayLike, x: ArrayLike, periods: float | Sequence[float]) -> Array:
+    """``x`` averaged over centred windows of each of ``periods`` (s) in turn, on the uniform grid ``t``.
+
+    Each window has trapezoid weights (``n + 1`` taps, half weight at both ends, ``n = period / dt``
+    rounded), so a sinusoid of exactly that period averages to zero (to the rounding of ``n``); the
+    windows are applied together (one convolution with their product kernel).  Within half the
+    combined window of either end a centred mean does not exist: there the series is continued by the
+    least-squares quadratic through its first (last) two combined windows of averaged values, so a
+    trend (the deviations grow like t or t^2) is kept and the ripple is not.  Periods shorter than
+    two samples are skipped; a series too short for the window is returned as it is.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    per = [float(periods)] if np.ndim(periods) == 0 else [float(p) for p in periods]  # type: ignore[arg-type]
+    if t.size < 2:
+        return x.copy()
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    kernel = np.ones(1)
+    for p in per:
+        n = int(round(p / dt))
+        if n >= 2:
+            w = np.ones(n + 1)
+            w[0] = w[-1] = 0.5
+            kernel = np.convolve(kernel, w / w.sum())
+    span = kernel.size - 1
+    if span == 0:
+        return x.copy()
+    if 3 * span + 1 > t.size:
+        return x.copy()
+    valid = np.convolve(x, kernel, mode="valid")  # valid[k] is centred on t[k] + span dt / 2
+    tv = t[: valid.size] + 0.5 * span * dt
+    out = np.interp(t, tv, valid)
+    m = min(2 * span + 1, valid.size)
+    for idx, seg in ((t < tv[0], slice(0, m)), (t > tv[-1], slice(valid.size - m, valid.size))):
+        if idx.any():
+            c = np.polyfit(tv[seg] - tv[seg][0], valid[seg], 2)
+            out[idx] = np.polyval(c, t[idx] - tv[seg][0])
+    return out
+
+
+def spin_averaged(dev: Deviations, periods: Sequence[float]) -> Deviations:
+    """The deviations with the ripple of each of ``periods`` (s) removed (:func:`running_mean`), e.g.
+    the spin period ``2 pi / omega_y`` (the cyclic torques) and the coning period
+    ``2 pi I_x / (I_y omega_y)`` (the run's nutation phase drifting against the reference's as its
+    spin changes: for the eddy current ~40 arcsec in delta-phi at 45 min)."""
+    out = {a: running_mean(dev.t, dev.angle(a), periods) for a in ANGLES}
+    return Deviations(dev.t, out["d_psi"], out["d_phi"], out["d_theta"])
+
+
+def ripple_periods(inertia: ArrayLike, spin_rate: float) -> tuple[float, float]:
+    """``(spin period, coning period)`` (s) of a spinner about body y: ``2 pi / |w_y|`` and
+    ``2 pi I_x / (I_y |w_y|)`` (the inertial nutation rate ``H / I_x`` of an axisymmetric body)."""
+    inertia = np.asarray(inertia, dtype=float)
+    inertia = np.diag(inertia) if inertia.shape == (3,) else inertia.reshape(3, 3)
+    w = abs(float(spin_rate))
+    return 2.0 * math.pi / w, 2.0 * math.pi * inertia[0, 0] / (inertia[1, 1] * w)
+
+
 def spin_rate_change(omega_run: ArrayLike, omega_ref: ArrayLike, axis: int = 1) -> Array:
     """``omega_run[:, axis] - omega_ref[:, axis]`` (rad/s): the change of the body spin rate.
 

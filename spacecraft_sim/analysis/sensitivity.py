@@ -12,10 +12,12 @@ import datetime as dt
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
-from ..constants import ARCSEC
+import numpy as np
+
+from ..constants import ARCSEC, FT_LBF
 from ..scenario import Scenario
 from ..simulate import simulate
-from .deviations import deviations
+from .deviations import deviations, in_convention
 
 
 @dataclass(frozen=True)
@@ -37,6 +39,15 @@ def variants(scenario: Scenario) -> list[Variant]:
     for az in [a for a in (0, 90, 180, 270) if a != base_az]:
         out.append(Variant(f"tilt azimuth {az} deg", {"initial": {**raw_initial, "tilt_azimuth": f"{az} deg"}}))
     out.append(Variant("spin phase 90 deg", {"initial": {**raw_initial, "spin_phase": "90 deg"}}))
+    # The delta-phi study's two discrete unknowns (docs/table2.md): the other phasing (the sun on
+    # the other side of the orbit plane, the Earth turned as at the epoch) and the other spin sense.
+    other = epoch + dt.timedelta(days=185, hours=11, minutes=49) if epoch.month < 7 else \
+        epoch - dt.timedelta(days=185, hours=11, minutes=49)
+    out.append(Variant("other phasing (sun across the orbit plane)",
+                       {"epoch": other.strftime("%Y-%m-%dT%H:%M:%SZ")}))
+    tilt = float(scenario.spacecraft["initial"]["tilt_from_orbit_normal"]) * 180.0 / 3.141592653589793
+    out.append(Variant("spin axis along -orbit normal",
+                       {"initial": {**raw_initial, "tilt_from_orbit_normal": f"{180.0 - tilt:.6g} deg"}}))
     out.append(Variant("tilted dipole field", {"environment": {**scenario.raw.get("environment", {}),
                                                                "magnetic_field": "dipole"}}))
     return out
@@ -52,20 +63,22 @@ def _apply(scenario: Scenario, v: Variant) -> Scenario:
     return scenario.with_overrides(**raw)
 
 
-def _run_variant(args: tuple[Scenario, Variant]) -> tuple[str, dict[str, tuple[float, float]]]:
-    scenario, v = args
+def _run_variant(args: tuple[Scenario, Variant, str]) -> tuple[str, dict[str, tuple[float, float]]]:
+    scenario, v, convention = args
     s = _apply(scenario, v)
     ref = simulate(s, sources=[])
     out = {}
     for source in sorted(s.torques):
         run = simulate(s, sources=[source])
-        d = deviations(ref.t, run.q, ref.q)
+        d = in_convention(deviations(ref.t, run.q, ref.q), convention)
         out[source] = (float(d.d_theta[-1] / ARCSEC), float(d.d_phi[-1] / ARCSEC))
     return v.name, out
 
 
-def sensitivity(scenario: Scenario, jobs: int = 2) -> list[tuple[str, dict[str, tuple[float, float]]]]:
-    tasks = [(scenario, v) for v in variants(scenario)]
+def sensitivity(scenario: Scenario, jobs: int = 2,
+                convention: str = "paper") -> list[tuple[str, dict[str, tuple[float, float]]]]:
+    """Each variant's end deviations (delta-theta, delta-phi) per torque, arcsec, read in ``convention``."""
+    tasks = [(scenario, v, convention) for v in variants(scenario)]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         return list(pool.map(_run_variant, tasks))
 
@@ -81,6 +94,60 @@ def to_markdown(results: list[tuple[str, dict[str, tuple[float, float]]]], minut
             cells += [f"{vals[s][0]:+.1f}", f"{vals[s][1]:+.1f}"]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+# --- The fitted settings of seed 000's Table 2 (docs/table2.md) -----------------------------------
+
+
+def _with_surfaces(scenario: Scenario, **arrs: float) -> Scenario:
+    """The scenario with the built-in ARRS surfaces and the given open parameters (SI)."""
+    current = scenario.spacecraft["surfaces"] or {"builtin": "arrs"}
+    if current.get("builtin") != "arrs":
+        raise ValueError("the fits are of the built-in ARRS surfaces (spacecraft.surfaces: arrs)")
+    spec = {**current, **{k: float(v) for k, v in arrs.items()}}
+    return scenario.with_overrides(spacecraft={**scenario.raw["spacecraft"], "surfaces": spec})
+
+
+def solar_spin_up(scenario: Scenario, panel_cant: float, minutes: float | None = None) -> float:
+    """The solar-pressure delta-theta (arcsec) at the end of the run (or at ``minutes``) with the
+    panels canted by ``panel_cant`` (rad); plain loop, run minus the untorqued twin."""
+    s = _with_surfaces(scenario, panel_cant=panel_cant)
+    ref = simulate(s, sources=[])
+    run = simulate(s, sources=["solar_pressure"])
+    d = deviations(ref.t, run.q, ref.q)
+    t = s.duration if minutes is None else 60.0 * minutes
+    return float(d.at([t])["d_theta"][0] / ARCSEC)
+
+
+def fit_panel_cant(scenario: Scenario, target_arcsec: float = 122.6, minutes: float = 45.0,
+                   probe: float = 3.490658503988659e-3) -> tuple[float, float]:
+    """The panel cant (rad) whose solar delta-theta at ``minutes`` is ``target_arcsec`` (the paper's
+    +122.6 at 45 min), and the value it reaches.  The spin-axis torque is linear in ``sin(cant)`` for
+    a small cant (``docs/table2.md``), so a secant through cant 0 and ``probe`` (0.2 deg) and one
+    secant step more land on the target to well under 0.01 arcsec."""
+    a, fa = 0.0, solar_spin_up(scenario, 0.0, minutes)
+    b, fb = probe, solar_spin_up(scenario, probe, minutes)
+    for _ in range(2):
+        c = b + (target_arcsec - fb) * (b - a) / (fb - fa)
+        a, fa, b, fb = b, fb, c, solar_spin_up(scenario, c, minutes)
+    return b, fb
+
+
+def aerodynamic_peak(scenario: Scenario, minutes: float = 95.0) -> float:
+    """The largest aerodynamic torque magnitude (N m) over ``minutes`` (one orbit, as seed 000's
+    Fig. 8) of the plain-loop run with the aerodynamic torque alone."""
+    s = scenario.with_overrides(duration=f"{minutes} min")
+    run = simulate(s, sources=["aerodynamic"])
+    return float(np.max(np.linalg.norm(run.torques["aerodynamic"], axis=1)))
+
+
+def fit_drag_coefficient(scenario: Scenario, peak_nm: float = 3.0e-6 * FT_LBF,
+                         minutes: float = 95.0) -> tuple[float, float]:
+    """The ``C`` of the ARRS surfaces (the torque is proportional to ``C rho``) that gives the paper's
+    aerodynamic peak over one orbit (3.0e-6 ft-lb), and the peak (N m) the scenario gives now."""
+    now = aerodynamic_peak(scenario, minutes)
+    c_now = float((scenario.spacecraft["surfaces"] or {}).get("drag_coefficient", 2.0))
+    return c_now * peak_nm / now, now
 
 
 if __name__ == "__main__":

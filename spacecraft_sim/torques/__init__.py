@@ -119,7 +119,9 @@ def surface_model(p: dict[str, Any]) -> Any:
     from ..surfaces import SurfaceModel, arrs_surface_model
 
     spec = json.loads(p.get("surfaces_json") or '{"builtin": "arrs"}')
-    return arrs_surface_model() if spec.get("builtin") == "arrs" else SurfaceModel.from_dict(spec)
+    if spec.get("builtin") == "arrs":  # with its open parameters (panel_cant, drag_coefficient), if given
+        return arrs_surface_model(**{k: float(v) for k, v in spec.items() if k != "builtin"})
+    return SurfaceModel.from_dict(spec)
 
 
 def _solar_pressure(p: dict[str, Any]) -> TorqueSource:
@@ -285,7 +287,10 @@ def source_params(name: str, scenario: Any) -> dict[str, Any]:
     if name in ("solar_pressure", "aerodynamic"):
         import json
 
-        out["surfaces_json"] = json.dumps(scenario.spacecraft["surfaces"] or {"builtin": "arrs"})
+        surfaces = scenario.spacecraft["surfaces"] or {"builtin": "arrs"}
+        if not out.pop("windmill", True):  # the built-in ARRS without its panel twist (seed 000's disk)
+            surfaces = {k: v for k, v in surfaces.items() if k != "panel_cant"}
+        out["surfaces_json"] = json.dumps(surfaces)
     if name == "gravity_gradient":
         out["gravitational_parameter"] = float(scenario.orbit["gravitational_parameter"])
         out["inertia"] = [float(x) for x in scenario.spacecraft["inertia"].ravel()]

@@ -320,3 +320,46 @@ def test_paper_tables_are_self_consistent():
     assert all(len(v) == 9 for tab in (t2, t3) for blk in tab.values() for v in blk.values())
     assert math.isnan(t3["d_phi"]["total"][4]) and t3["d_phi"]["total"][2] == 56.5
     assert t2["d_theta"]["solar"][7] == -97.9 and t2["d_phi"]["total"][2] == -56.5  # printed values kept
+
+
+# --- The paper's delta-phi convention and the spin average (docs/table2.md) ----------------------
+
+
+def test_paper_convention_is_the_inertial_frame_turned_about_x():
+    """Reading both runs in ECI turned 180 deg about X gives exactly (-d_psi, -d_phi, d_theta)."""
+    from spacecraft_sim.analysis.deviations import in_convention
+
+    rng = np.random.default_rng(4)
+    t = np.arange(0.0, 60.0, 0.1)
+    psi = np.radians(-135.0) + 1e-4 * t
+    phi = np.radians(-8.2) + 0.01 * np.sin(0.4 * t)
+    q_ref = np.array([quat.quaternion_from_euler312(a, b, 0.3 + SPIN * tk) for a, b, tk in zip(psi, phi, t)])
+    kick = rng.normal(size=3) * 40 * ARCSEC
+    q_run = np.array([quat.multiply(quat.from_axis_angle(kick, np.linalg.norm(kick) * tk / 60), q) for tk, q in zip(t, q_ref)])
+    turn = quat.from_axis_angle([1.0, 0.0, 0.0], np.pi)  # the paper's frame from ECI: body -> paper
+    native = deviations(t, q_run, q_ref)
+    turned = deviations(t, [quat.multiply(turn, q) for q in q_run], [quat.multiply(turn, q) for q in q_ref])
+    paper = in_convention(native, "paper")
+    for a in ("d_psi", "d_phi", "d_theta"):
+        np.testing.assert_allclose(paper.angle(a), turned.angle(a), rtol=0, atol=1e-11)
+    assert np.max(np.abs(native.d_phi)) > 5 * ARCSEC  # not trivially zero
+    assert in_convention(native, "native") is native
+    with pytest.raises(ValueError):
+        in_convention(native, "other")
+
+
+def test_spin_average_removes_the_ripples_and_keeps_the_trend():
+    """A t^2 trend plus ripples at the spin and coning periods: the average is the trend, ends too."""
+    from spacecraft_sim.analysis.deviations import ripple_periods, running_mean
+
+    spin, cone = ripple_periods(np.diag([54.2, 65.0, 54.2]), SPIN)
+    assert spin == pytest.approx(20.0) and cone == pytest.approx(20.0 * 54.2 / 65.0)
+    t = np.arange(0.0, 2700.0 + 1e-9, 0.1)
+    trend = 1.7e-5 * t**2 - 0.01 * t
+    x = trend + 40.0 * np.sin(2 * np.pi * t / cone + 0.3) + 3.0 * np.cos(2 * np.pi * t / spin)
+    avg = running_mean(t, x, (spin, cone))
+    # The coning window (166.77 samples rounded to 167) leaves ~2e-4 of the 40-arcsec ripple; the
+    # boxcars of a t^2 trend add the curvature term a (w1^2 + w2^2) / 12: ~0.001.  Achieved 0.0096.
+    assert np.max(np.abs(avg - trend)) < 0.03
+    assert abs(avg[-1] - trend[-1]) < 0.03 and abs(avg[0] - trend[0]) < 0.03
+    assert np.max(np.abs(x - trend)) > 40.0
