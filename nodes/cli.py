@@ -91,6 +91,9 @@ def _parser() -> argparse.ArgumentParser:
                    "180 deg about X, docs/table2.md) or in eci (native)")
     cr = sub.add_parser("control-report", help="settling time and dipole energy of closed-loop bags")
     cr.add_argument("bags", nargs="+")
+    from .campaign_engine import add_parser as _campaign_parser  # spacecraft-sim campaign SPEC
+
+    _campaign_parser(sub)
     for kind, what in (("electromagnet", "sin(psi) against time (Figs. 4-5), amplitude, frequency, pendulum factor, "
                         "hold torque"), ("tether", "sigma and tau_sigma against Eqs. (7)-(10), the quadrant rule, "
                                          "reel-in's drift")):
@@ -280,6 +283,11 @@ def _main(argv: list[str] | None = None) -> int:
             scenario = scenario.with_overrides(controller=raw_ctl, plant=raw_plant)
         from .runner import run
 
+        if getattr(scenario, "torques", None):
+            from spacecraft_sim.torques import warm_up
+
+            warm_up(scenario)  # the pressure-torque tables: read, or built once per geometry (not in the run's time)
+
         bag = None
         if not args.no_bag:
             try:
@@ -321,6 +329,11 @@ def _main(argv: list[str] | None = None) -> int:
         return int(module.main([sys.argv[0], *args.ros_args]))
     if args.command == "control-report":
         return _control_report(args.bags)
+    if args.command == "campaign":
+        from .campaign_engine import main as _campaign_main
+
+        _end_start_up()
+        return _campaign_main(args)
     if args.command in ("electromagnet-report", "tether-report"):
         return _seed001_report(args.command.split("-")[0], args.bags, args.plot_dir)
     if args.command == "deviations":

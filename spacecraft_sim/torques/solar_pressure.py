@@ -237,24 +237,48 @@ def _node_orbits(model: SurfaceModel, frame: np.ndarray, n_azimuth: int) -> tupl
     return src, Q
 
 
-def _unit_torques(model: SurfaceModel, frame: np.ndarray, elevations: np.ndarray, n_azimuth: int,
-                  laws: Sequence[bool], orbits: tuple[np.ndarray, np.ndarray] | None = None) -> dict[bool, np.ndarray]:
-    """Torque per unit pressure, ``(n_elevation, n_azimuth, 3)``, at the nodes of a table, for each law
-    (``absorbing`` False: the model's optics; True: every surface absorbing), from one evaluation of the
-    lit integrals per direction; with ``orbits`` (:func:`_node_orbits`) only at the nodes they name."""
+def _unit_torque_rows(model: SurfaceModel, frame: np.ndarray, elevations: np.ndarray, n_azimuth: int,
+                      laws: Sequence[bool], nodes: np.ndarray) -> dict[bool, np.ndarray]:
+    """Rows of :func:`_unit_torques` (its elevations ``elevations``, its azimuth ``nodes``); a
+    top-level function so that worker processes can run it."""
     step = 2.0 * math.pi / n_azimuth
-    az = step * np.arange(n_azimuth + 1)
     u, w, a = frame
-    nodes = np.arange(n_azimuth) if orbits is None else np.nonzero(orbits[0] == np.arange(n_azimuth))[0]
-    out = {bool(law): np.empty((len(elevations), n_azimuth, 3)) for law in laws}
+    out = {bool(law): np.zeros((len(elevations), n_azimuth, 3)) for law in laws}
     for i, e in enumerate(elevations):
         ce = math.cos(e)
         for j in nodes:
-            s = ce * math.cos(az[j]) * u + ce * math.sin(az[j]) * w + math.sin(e) * a
+            s = ce * math.cos(step * j) * u + ce * math.sin(step * j) * w + math.sin(e) * a
             s = s / math.sqrt(float(s @ s))
             lit = lit_components(model, s)
             for law, T in out.items():
                 T[i, j] = optical_force_torque(lit, s, 1.0, law)[1]
+    return out
+
+
+PARALLEL_MIN_DIRECTIONS = 4000
+"""A table with at least this many closed forms is built by one worker process per core."""
+
+
+def _unit_torques(model: SurfaceModel, frame: np.ndarray, elevations: np.ndarray, n_azimuth: int,
+                  laws: Sequence[bool], orbits: tuple[np.ndarray, np.ndarray] | None = None) -> dict[bool, np.ndarray]:
+    """Torque per unit pressure, ``(n_elevation, n_azimuth, 3)``, at the nodes of a table, for each law
+    (``absorbing`` False: the model's optics; True: every surface absorbing), from one evaluation of the
+    lit integrals per direction; with ``orbits`` (:func:`_node_orbits`) only at the nodes they name.
+    A large table is built in worker processes (``spawn``: safe whatever threads this process runs),
+    row blocks in elevation; the values are the same as in one process, node for node."""
+    nodes = np.arange(n_azimuth) if orbits is None else np.nonzero(orbits[0] == np.arange(n_azimuth))[0]
+    workers = min(os.cpu_count() or 1, 8)
+    if workers > 1 and len(elevations) * len(nodes) >= PARALLEL_MIN_DIRECTIONS:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        blocks = np.array_split(np.arange(len(elevations)), 4 * workers)
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            parts = list(pool.map(_unit_torque_rows, *zip(*[(model, frame, elevations[b], n_azimuth, laws, nodes)
+                                                             for b in blocks], strict=True)))
+        out = {bool(law): np.concatenate([p[bool(law)] for p in parts]) for law in laws}
+    else:
+        out = _unit_torque_rows(model, frame, elevations, n_azimuth, laws, nodes)
     if orbits is not None:
         src, Q = orbits
         rest = np.nonzero(src != np.arange(n_azimuth))[0]
