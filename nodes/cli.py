@@ -68,8 +68,13 @@ def _parser() -> argparse.ArgumentParser:
                      "for a replacement: its params file is written and the command to start it printed")
     run.add_argument("--replacement-timeout", type=float, default=120.0, metavar="S",
                      help="with --without: how long the plant waits at start-up for the replacements (default 120)")
-    g = sub.add_parser("graph", help="print the nodes and their ROS parameters for a scenario")
+    g = sub.add_parser("graph", help="print the nodes and their ROS parameters for a scenario, or write them "
+                       "(--out) as params files with a launch script")
     g.add_argument("scenario")
+    g.add_argument("--out", metavar="DIR", help="write DIR/<node>.yaml for every node, DIR/external_controller.yaml "
+                   "(what an external controller reads) and DIR/launch.sh")
+    g.add_argument("--bag", help="with --out: the bag folder the recorder writes (default runs/<name>-<time>)")
+    g.add_argument("--duration", type=float, help="simulated seconds (overrides the scenario)")
     n = sub.add_parser("node", help="run one node alone, e.g. to replace it by hand")
     n.add_argument("name", choices=sorted(NODE_MODULES))
     n.add_argument("ros_args", nargs=argparse.REMAINDER, help="--ros-args -p key:=value ...")
@@ -316,8 +321,20 @@ def _main(argv: list[str] | None = None) -> int:
 
         from .graph import graph
 
-        scenario = _load(args.scenario)
+        scenario = _load(args.scenario, args.duration)
         _end_start_up()
+        if args.out:
+            from .domain import LOOPBACK_PROFILE
+            from .launch_files import write_graph
+
+            try:
+                bag = str(bag_location(args.bag, scenario.name))
+            except BagLocationError as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                return 2
+            script = write_graph(graph(scenario, bag), scenario, Path(args.out), str(LOOPBACK_PROFILE))
+            print(f"wrote {script} and the params files beside it; the bag goes to {bag}")
+            return 0
         for spec in graph(scenario, "BAG"):
             print(f"# spacecraft-sim node {spec.module} --ros-args --params-file {spec.name}.yaml")
             print(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}, sort_keys=False))

@@ -149,8 +149,18 @@ def run(
     try:
         if layout not in ("single", "multi"):
             raise ValueError(f"layout must be single or multi, got {layout!r}")
+        external = getattr(scenario, "controller", None) is not None and scenario.controller["type"] == "external"
+        if removed or (external and getattr(scenario, "kind", "") != "tether"):
+            replacements = Path(tempfile.mkdtemp(prefix="spacecraft_sim-replace-"))
         if removed:
-            replacements = _await_replacements(removed, specs, lease, replacement_timeout)
+            _await_replacements(removed, specs, replacements, replacement_timeout)
+        if external and replacements is not None:
+            from .launch_files import EXTERNAL_CONTROLLER, external_controller_params, params_file
+
+            path = params_file(replacements / f"{EXTERNAL_CONTROLLER}.yaml", EXTERNAL_CONTROLLER,
+                               external_controller_params(scenario))
+            print(f"the external controller's parameters (msgs_doc/README.md, configuration): --ros-args "
+                  f"--params-file {path}", file=sys.stderr, flush=True)
         runner = _run_single if layout == "single" else _run_multi
         result = runner(scenario, specs, bag_s, lease, progress)
         result.domain_id = lease.domain_id
@@ -180,11 +190,9 @@ def _leave_out(specs: list[NodeSpec], without: Sequence[str]) -> list[NodeSpec]:
     return [names[n] for n in dict.fromkeys(without)]
 
 
-def _await_replacements(removed: list[NodeSpec], specs: list[NodeSpec], lease: domain.DomainLease,
-                        timeout: float) -> Path:
-    """Write the left-out nodes' params files, give the plant ``timeout`` at start-up for their
-    replacements to match, and tell the user how to start them."""
-    folder = Path(tempfile.mkdtemp(prefix="spacecraft_sim-replace-"))
+def _await_replacements(removed: list[NodeSpec], specs: list[NodeSpec], folder: Path, timeout: float) -> None:
+    """Write the left-out nodes' params files into ``folder``, give the plant ``timeout`` at
+    start-up for their replacements to match, and tell the user how to start them."""
     plant = next(s for s in specs if s.name == "plant")
     plant.params["startup_timeout"] = max(float(plant.params.get("startup_timeout", STARTUP_TIMEOUT)), timeout)
     for spec in removed:
@@ -192,7 +200,6 @@ def _await_replacements(removed: list[NodeSpec], specs: list[NodeSpec], lease: d
         params.write_text(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}, sort_keys=False))
         print(f"waiting up to {timeout:g} s for a replacement of node '{spec.name}', e.g.: "
               f"spacecraft-sim node {spec.module} --ros-args --params-file {params}", file=sys.stderr, flush=True)
-    return folder
 
 
 # --- one process -----------------------------------------------------------------------------

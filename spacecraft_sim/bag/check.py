@@ -211,6 +211,8 @@ class _ScanResult:
     error: str | None = None
     unknown_channel_messages: int = 0
     bad_chunks: list[str] = field(default_factory=list)
+    last_time: dict[int, int] = field(default_factory=dict)
+    repeated: dict[int, int] = field(default_factory=dict)  # messages whose log time is not after the previous
 
 
 def _scan(
@@ -329,6 +331,11 @@ def _count(r: _ScanResult, m: Message) -> None:
     if cid not in r.channels:
         r.unknown_channel_messages += 1
     r.counts[cid] = r.counts.get(cid, 0) + 1
+    last = r.last_time.get(cid)
+    if last is not None and lt <= last:
+        r.repeated[cid] = r.repeated.get(cid, 0) + 1
+    else:
+        r.last_time[cid] = lt
     r.start = min(r.start, lt)
     r.end = max(r.end, lt)
 
@@ -642,7 +649,15 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
         ros_distro=distro,
         problems=problems,
         lost_bytes=size - scan.good_end if not finished else 0,
+        notes=_repeated_stamps(scan, channels),
     )
+
+
+def _repeated_stamps(scan: _ScanResult, channels: dict[int, Channel]) -> list[str]:
+    """Lock-stepped topics carry one message per stamp, in stamp order: flag those that do not
+    (a command re-sent for a stamp is two messages with one stamp; msgs_doc/topics/control_dipole.md)."""
+    return [f"{channels[cid].topic if cid in channels else f'channel {cid}'}: {n} message(s) whose stamp repeats "
+            "or goes back (e.g. re-sent for a stamp already recorded)" for cid, n in sorted(scan.repeated.items())]
 
 
 def _compare_metadata_yaml(

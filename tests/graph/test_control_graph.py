@@ -67,29 +67,58 @@ def test_our_controller_spins_the_craft_up_by_the_torque_available(tmp_path):
         assert np.array_equal(tau, ref.torques[source]), source
 
 
+def _joined(stream, deadline):
+    """Read the runner's stderr up to the params-file line: (the environment to join, its path)."""
+    import re
+    import shlex
+    import time
+
+    env, params, seen = None, None, []
+    while time.monotonic() < deadline and params is None:
+        line = stream.readline()
+        if not line:
+            break
+        seen.append(line)
+        if line.startswith("export "):
+            env = dict(item.split("=", 1) for item in shlex.split(line[len("export "):]))
+        m = re.search(r"external controller's parameters .*--params-file (\S+)$", line)
+        if m:
+            params = m.group(1)
+    assert env and params, "the runner did not print how to join:\n" + "".join(seen)
+    return env, params
+
+
 @pytest.mark.ros
 def test_external_controller_closes_the_loop_and_repeats_exactly(tmp_path):
+    """The example controller, started the documented way only: in the domain and with the params
+    file the run prints (no scenario parsing, no domain chosen by hand); it closes the loop, two
+    runs record the same values, and it exits by itself at the end of each run."""
+    import time
+
     path = _scenario(tmp_path, "300 s")
     results = []
     for attempt in range(2):
         bag = tmp_path / f"bag{attempt}"
-        domain = 160 + attempt
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+        env = dict(os.environ)
+        env.pop("ROS_DOMAIN_ID", None)
         runner = subprocess.Popen(
             [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--bag", str(bag), "--controller",
-             "external", "--domain-id", str(domain), "--no-progress"],
+             "external", "--no-progress"],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
         )
-        external = subprocess.Popen([sys.executable, str(ROOT / "examples" / "external_controller.py")], env=env,
-                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        joined, params = _joined(runner.stderr, time.monotonic() + 120)
+        external = subprocess.Popen([sys.executable, str(ROOT / "examples" / "external_controller.py"), "--ros-args",
+                                     "--params-file", params], env={**env, **joined},
+                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         try:
             out, err = runner.communicate(timeout=300)
+            ext_out, _ = external.communicate(timeout=30)  # the end-of-run signal ends it
         finally:
-            external.terminate()
-            external.wait(timeout=30)
-            if runner.poll() is None:
-                runner.kill()
+            for p in (external, runner):
+                if p.poll() is None:
+                    p.kill()
         assert runner.returncode == 0, out + err
+        assert external.returncode == 0, ext_out
         data = read_bag(bag)
         assert "/control/dipole" in data and len(data["/control/dipole"]) == 601
         results.append(data)

@@ -82,3 +82,30 @@ def test_without_names_what_it_can_leave_out(tmp_path):
             in res.stderr or "error: --without plant: not a node this graph can run without (allowed: environment"
             in res.stderr), res.stderr
     assert "Traceback" not in res.stderr
+
+
+@pytest.mark.ros
+def test_the_launch_script_of_graph_out_runs_the_same_graph(tmp_path):
+    """``graph SCENARIO --out DIR --bag BAG`` writes every node's params file and a launch script;
+    the script, started in a domain of our own, runs the graph to its end (every node exits by
+    itself) and its bag holds the values of ``spacecraft-sim run``."""
+    from spacecraft_sim_nodes import domain
+
+    path = short_scenario(tmp_path, "10 s")
+    whole = cli("run", str(path), "--bag", str(tmp_path / "whole"), "--no-progress")
+    assert whole.returncode == 0, whole.stdout + whole.stderr
+    res = cli("graph", str(path), "--out", str(tmp_path / "graph"), "--bag", str(tmp_path / "launched"))
+    assert res.returncode == 0, res.stdout + res.stderr
+    names = sorted(p.stem for p in (tmp_path / "graph").glob("*.yaml"))
+    assert "plant" in names and "recorder" in names and "external_controller" in names
+    lease = domain.acquire()
+    try:
+        env = dict(os.environ)
+        for k in ("FASTDDS_BUILTIN_TRANSPORTS", "FASTRTPS_DEFAULT_PROFILES_FILE", "ROS_DOMAIN_ID"):
+            env.pop(k, None)
+        launched = subprocess.run(["bash", str(tmp_path / "graph" / "launch.sh"), str(lease.domain_id)],
+                                  capture_output=True, text=True, timeout=240, env=env)
+    finally:
+        lease.release()
+    assert launched.returncode == 0, launched.stdout + launched.stderr
+    assert _values(tmp_path / "launched") == _values(tmp_path / "whole")
