@@ -33,6 +33,7 @@ NODE_MODULES = {
     "plant_tether": "plant_tether",  # seed 001's tether plant (kind: tether; node name "plant")
     "controller_tether": "controller_tether",  # its tension controller (node name "controller")
     "recorder": "recorder",
+    "foxglove_bridge": "foxglove_bridge",  # the live view (msgs_doc/foxglove.md)
     "torque_residual_magnetic": "torque_residual_magnetic",
     "torque_eddy_current": "torque_eddy_current",
     "torque_gravity_gradient": "torque_gravity_gradient",
@@ -68,6 +69,12 @@ def _parser() -> argparse.ArgumentParser:
                      "for a replacement: its params file is written and the command to start it printed")
     run.add_argument("--replacement-timeout", type=float, default=120.0, metavar="S",
                      help="with --without: how long the plant waits at start-up for the replacements (default 120)")
+    run.add_argument("--foxglove", type=_port, nargs="?", const=8765, metavar="PORT",
+                     help="serve the running graph live to Foxglove on ws://127.0.0.1:PORT (default 8765, this "
+                     "machine only; best-effort: it never slows the run, samples may be missing from the live view, "
+                     "never from the bag); layout: foxglove/layout.json, msgs_doc/foxglove.md")
+    run.add_argument("--foxglove-period", type=float, default=1.0, metavar="S",
+                     help="with --foxglove: simulated seconds between the samples sent live (default 1; 0: all)")
     g = sub.add_parser("graph", help="print the nodes and their ROS parameters for a scenario, or write them "
                        "(--out) as params files with a launch script")
     g.add_argument("scenario")
@@ -145,6 +152,28 @@ def _domain_id(text: str) -> int:
             f"{text!r} is not a ROS domain id (allowed: a whole number from 0 to {LAST})"
         )
     return value
+
+
+def _port(text: str) -> int:
+    """``--foxglove PORT``: a TCP port, 1 to 65535."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port (allowed: a whole number from 1 to 65535)")
+    return value
+
+
+def _port_free(port: int) -> bool:
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+    return True
 
 
 # --- signals and pipes at the entry point --------------------------------------------------------
@@ -293,6 +322,13 @@ def _main(argv: list[str] | None = None) -> int:
 
             warm_up(scenario)  # the pressure-torque tables: read, or built once per geometry (not in the run's time)
 
+        if args.foxglove is not None:
+            if not _port_free(args.foxglove):
+                print(f"error: --foxglove {args.foxglove}: the port is in use on 127.0.0.1; choose another",
+                      file=sys.stderr)
+                return 2
+            print(f"Foxglove: open a connection to ws://localhost:{args.foxglove} (layout: foxglove/layout.json)",
+                  file=sys.stderr, flush=True)
         bag = None
         if not args.no_bag:
             try:
@@ -310,7 +346,8 @@ def _main(argv: list[str] | None = None) -> int:
             )
         try:
             result = run(scenario, bag, layout=args.layout, progress=not args.no_progress, domain_id=args.domain_id,
-                         without=args.without, replacement_timeout=args.replacement_timeout)
+                         without=args.without, replacement_timeout=args.replacement_timeout,
+                         foxglove=args.foxglove, foxglove_period=args.foxglove_period)
         except (FileExistsError, RuntimeError, ValueError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2

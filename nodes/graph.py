@@ -218,3 +218,38 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         )
     return specs
 
+
+
+def add_foxglove_bridge(specs: list[NodeSpec], scenario: Scenario, port: int, period: float = 1.0) -> list[NodeSpec]:
+    """``--foxglove [PORT]``: the graph plus the live-view bridge (``nodes/foxglove_bridge.py``,
+    ``msgs_doc/foxglove.md``), which forwards every topic the recorder records -- with the windowed
+    exchange, the per-sample topics it derives from the windows.  Best-effort: it never holds the
+    lock-step.  A per-step plant counts the subscribers of its state topic at start-up; the
+    bridge is one of them, so the count it waits for goes up by one (else it could start before
+    the recorder matched)."""
+    if getattr(scenario, "kind", "") == "tether":
+        from .graph_tether import recorded_topics as tether_topics
+
+        recorded = tether_topics(scenario)  # type: ignore[arg-type]
+    else:
+        recorded = recorded_topics(scenario)
+    window_topics = {topics.PLANT_TRAJECTORY, topics.ENV_STAGES, *(topics.torque_stages(s) for s in scenario.torques)}
+    stages = windowed(scenario)
+    raw = {t: ty for t, (ty, _last, _step) in recorded.items()
+           if t != topics.CLOCK and t != topics.PLANT_STAGES and not (stages and t in window_topics)}
+    params = {
+        "port": int(port),
+        "period": float(period),
+        "topics": [f"{t}:{ty}" for t, ty in raw.items()] or [""],
+        "windows": [f"{t}:{topics.WINDOW_TYPE}" for t in sorted(window_topics)] if stages else [""],
+        "derived": [f"{t}:{ty}" for t, ty in derived_topics(scenario).items()] or [""],
+        "exchange": scenario.plant.get("exchange", "held"),
+        "integration_step_ns": scenario.integration_step_ns,
+        "record_every": getattr(scenario, "record_every", 1),
+        "torque_sources": sorted(scenario.torques) or [""],
+        "end_ns": scenario.end_ns,
+    }
+    for spec in specs:
+        if spec.name == "plant" and "min_state_subscribers" in spec.params:
+            spec.params["min_state_subscribers"] += 1
+    return [*specs, NodeSpec("foxglove_bridge", "foxglove_bridge", "FoxgloveBridgeNode", params)]

@@ -33,7 +33,7 @@ import yaml
 from spacecraft_sim.scenario import Scenario
 
 from . import domain
-from .graph import NodeSpec, derived_topics, graph
+from .graph import NodeSpec, add_foxglove_bridge, derived_topics, graph
 from .main import make_executor
 
 DRAIN_TIMEOUT = 15.0
@@ -132,6 +132,8 @@ def run(
     domain_id: int | None = None,
     without: Sequence[str] = (),
     replacement_timeout: float = REPLACEMENT_TIMEOUT,
+    foxglove: int | None = None,
+    foxglove_period: float = 1.0,
 ) -> RunResult:
     """Run ``scenario``'s graph.  ``without``: node names left out, each to be replaced by a node
     started by someone else (the plant waits up to ``replacement_timeout`` at start-up for it to
@@ -140,6 +142,8 @@ def run(
     if bag_s is not None and Path(bag_s).exists() and (not Path(bag_s).is_dir() or any(Path(bag_s).iterdir())):
         raise FileExistsError(f"bag folder {bag_s} exists already; choose another --bag")
     specs = graph(scenario, bag_s)
+    if foxglove is not None:  # the live view: one more node, best-effort (nodes/foxglove_bridge.py)
+        specs = add_foxglove_bridge(specs, scenario, foxglove, foxglove_period)
     removed = _leave_out(specs, without)
     specs = [s for s in specs if s not in removed]
     lease = domain.acquire(domain_id)
