@@ -77,27 +77,32 @@ def _parser() -> argparse.ArgumentParser:
                      help="with --foxglove: simulated seconds between the samples sent live (default 1; 0: all)")
     g = sub.add_parser("graph", help="print the nodes and their ROS parameters for a scenario, or write them "
                        "(--out) as params files with a launch script")
-    g.add_argument("scenario")
+    g.add_argument("scenario", help="scenario YAML file")
     g.add_argument("--out", metavar="DIR", help="write DIR/<node>.yaml for every node, DIR/external_controller.yaml "
                    "(what an external controller reads) and DIR/launch.sh")
     g.add_argument("--bag", help="with --out: the bag folder the recorder writes (default runs/<name>-<time>)")
     g.add_argument("--duration", type=float, help="simulated seconds (overrides the scenario)")
-    n = sub.add_parser("node", help="run one node alone, e.g. to replace it by hand")
-    n.add_argument("name", choices=sorted(NODE_MODULES))
-    n.add_argument("ros_args", nargs=argparse.REMAINDER, help="--ros-args -p key:=value ...")
+    n = sub.add_parser("node", help="run one node alone, e.g. to replace it by hand",
+                       description="Run one node of the graph in this process.  'spacecraft-sim node NAME --help' "
+                       "lists NAME's ROS parameters (SI) with their defaults; 'spacecraft-sim graph SCENARIO --out "
+                       "DIR' writes a scenario's as params files.")
+    n.add_argument("name", choices=sorted(NODE_MODULES), help="the node (its module in spacecraft_sim_nodes)")
+    n.add_argument("ros_args", nargs=argparse.REMAINDER,
+                   help="--ros-args --params-file FILE, or -p key:=value ...; --help: the node's parameters")
     d = sub.add_parser("deviations", help="attitude deviations of each torque against an untorqued twin")
     d.add_argument("scenario", nargs="?", help="scenario to run the campaign for")
     d.add_argument("--out", required=True, help="report folder (bags go in OUT/bags)")
     d.add_argument("--combo", action="append", default=[], help="extra combination, e.g. residual_magnetic,eddy_current")
     d.add_argument("--jobs", type=int, help="runs in parallel (default: the machine's cores)")
-    d.add_argument("--layout", choices=("single", "multi"), default="single")
+    d.add_argument("--layout", choices=("single", "multi"), default="single",
+                   help="process layout of each run (single: one process, the default; multi: one per node)")
     d.add_argument("--duration", type=float, help="simulated seconds (overrides the scenario)")
     d.add_argument("--from-bags", nargs="+", metavar="BAG", help="analyse recorded bags instead of running")
     d.add_argument("--reference", help="with --from-bags: the untorqued bag (default: the one named untorqued)")
     d.add_argument("--tolerance", type=float, default=14.0, help="prediction-time tolerance, arcsec (default 14)")
     d.add_argument("--sensitivity", action="store_true",
                    help="add the table of how the end deviations move with each of the paper's unknowns")
-    d.add_argument("--no-progress", action="store_true")
+    d.add_argument("--no-progress", action="store_true", help="no progress bar")
     d.add_argument("--convention", choices=("paper", "native"), default="paper",
                    help="read phi and psi in seed 000's inertial frame (paper, the default: eci turned "
                    "180 deg about X, docs/table2.md) or in eci (native)")
@@ -110,7 +115,7 @@ def _parser() -> argparse.ArgumentParser:
                         "hold torque"), ("tether", "sigma and tau_sigma against Eqs. (7)-(10), the quadrant rule, "
                                          "reel-in's drift")):
         rp = sub.add_parser(f"{kind}-report", help=f"seed 001 {kind} bags: {what}")
-        rp.add_argument("bags", nargs="+")
+        rp.add_argument("bags", nargs="+", help=f"bag folders of {kind} runs")
         rp.add_argument("--plot-dir", metavar="DIR", help="where the figures go (default: beside each bag)")
     b = sub.add_parser("bag", help="bag tools")
     bsub = b.add_subparsers(dest="bag_command", required=True)
@@ -119,8 +124,9 @@ def _parser() -> argparse.ArgumentParser:
         description="exit codes: 0 the bag is fine (or was recovered), 1 the bag is damaged or unfinished, "
         "2 no bag at the path or nowhere to write the recovered bag",
     )
-    c.add_argument("path")
-    c.add_argument("--recover", action="store_true")
+    c.add_argument("path", help="bag folder (or its .mcap file)")
+    c.add_argument("--recover", action="store_true",
+                   help="finish an unfinished or damaged bag from its intact chunks (the original is kept)")
     c.add_argument("--out", metavar="DIR",
                    help="with --recover: write the recovered bag to the folder DIR and leave the original untouched")
     return ap
@@ -380,6 +386,10 @@ def _main(argv: list[str] | None = None) -> int:
         import importlib
 
         module = importlib.import_module(f"spacecraft_sim_nodes.{NODE_MODULES[args.name]}")
+        if args.ros_args[:1] in (["--help"], ["-h"]):
+            _end_start_up()
+            print(_node_parameters(args.name, module))
+            return 0
         return int(module.main([sys.argv[0], *args.ros_args]))
     if args.command == "control-report":
         return _control_report(args.bags)
@@ -457,6 +467,25 @@ def _seed001_report(kind: str, bags: list[str], plot_dir: str | None) -> int:
     return 0
 
 
+def _node_parameters(name: str, module: object) -> str:
+    """The ROS parameters a node module declares with their defaults (its ``DEFAULTS`` and
+    ``EXTRA`` tables, SI), and its docstring's first paragraph."""
+    from . import sensor_node, torque_node
+
+    params: dict[str, object] = {}
+    for table in ("DEFAULTS", "EXTRA"):
+        params.update(getattr(module, table, None) or {})
+    for base, cls in ((torque_node, "TorqueNode"), (sensor_node, "SensorNode")):
+        if getattr(module, cls, None) is getattr(base, cls):
+            params.update(base.BASE_PARAMETERS)
+    head = (getattr(module, "__doc__", "") or "").strip().split("\n\n")[0]
+    lines = [f"spacecraft-sim node {name}: {head}", "", "ROS parameters (SI) and defaults:"]
+    width = max((len(k) for k in params), default=0)
+    lines += [f"  {k:<{width}}  {v!r}" for k, v in params.items()]
+    lines += ["", f"start it: spacecraft-sim node {name} --ros-args --params-file FILE  (or -p key:=value ...)"]
+    return "\n".join(lines)
+
+
 def _control_report(bags: list[str]) -> int:
     import math
 
@@ -465,9 +494,10 @@ def _control_report(bags: list[str]) -> int:
     from spacecraft_sim.scenario import loads
 
     _end_start_up()
-    print("| bag | controller | settling time (1 deg, 1 %) | int |m|^2 dt, A^2 m^4 s | int |m| dt, A m^2 s "
-          "| final angle, deg | final spin error |")
+    print("| bag | controller | settling time, s (1 deg, 1 %) | int |m|^2 dt, A^2 m^4 s | int |m| dt, A m^2 s "
+          "| final angle, deg | final spin error, % |")
     print("|---|---|---:|---:|---:|---:|---:|")
+    unsettled = []
     for path in bags:
         run = load_run(path)
         s = loads(run.scenario_text)
@@ -475,9 +505,16 @@ def _control_report(bags: list[str]) -> int:
             print(f"error: {path}: the bag's scenario has no controller", file=sys.stderr)
             return 2
         r = summarize(run, s.controller["nominal_spin_rate"])
-        settle = "not settled" if math.isinf(r.settling_time) else f"{r.settling_time:.0f} s"
+        settle = "not settled" if math.isinf(r.settling_time) else f"{r.settling_time:.0f}"
+        if math.isinf(r.settling_time):
+            unsettled.append(f"warning: {path} did not settle: at the end (t = {run.t[-1]:.0f} s) the spin axis is "
+                             f"{r.final_angle_deg:.3f} deg from the orbit normal and the spin {100 * r.final_spin_error:+.2f} % "
+                             "off (settled: within 1 deg and 1 % to the end); its energy is integrated over the whole run")
         print(f"| {path} | {s.controller['type']} | {settle} | {r.energy_sq:.3e} | {r.energy_abs:.3e} "
-              f"| {r.final_angle_deg:.3f} | {r.final_spin_error:+.4f} |")
+              f"| {r.final_angle_deg:.3f} | {100 * r.final_spin_error:+.2f} |")
+    for line in unsettled:
+        print(line, file=sys.stderr)
+    print("(one sample per stamp: a message re-sent for a stamp counts once, the last one recorded)")
     return 0
 
 

@@ -136,7 +136,23 @@ class PlantBase(SimNode):
         self.started = False
         self.created = self.last_progress = time.monotonic()
         self.wall_start = self.wall_end = 0.0
+        self.largest_torque: dict[str, float] = {}
         self.create_timer(0.05, self.tick)
+
+    def note_torque(self, source: str, magnitude: float) -> None:
+        """Keep the largest torque magnitude of each source (N m), for the run's summary."""
+        if magnitude > self.largest_torque.get(source, -1.0):
+            self.largest_torque[source] = float(magnitude)
+
+    def physics(self) -> dict[str, Any]:
+        """What the run's summary shows of the physics: the final attitude and rates, the largest
+        torque of each source (the rigid-body plants; others give nothing)."""
+        plant = getattr(self, "plant", None)
+        x = getattr(plant, "x", None)
+        if x is None:
+            return {}
+        return {"t": self.t_ns * 1e-9, "q": [float(v) for v in x[:4]], "omega": [float(v) for v in x[4:7]],
+                "largest_torque": dict(sorted(self.largest_torque.items()))}
 
     def waiting_for(self) -> list[str]:
         raise NotImplementedError

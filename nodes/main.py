@@ -102,6 +102,9 @@ def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
         print("sent: " + json.dumps(getattr(node, "sent", {}), sort_keys=True), flush=True)
         if getattr(node, "wall_end", 0.0):  # the plant: its stepping time, start-up excluded
             print(f"stepping: {node.wall_end - node.wall_start:.6f}", flush=True)
+        physics = getattr(node, "physics", None)
+        if physics is not None and physics():  # the plant: the state the run's summary shows
+            print("physics: " + json.dumps(physics(), sort_keys=True), flush=True)
         if outcome is None:
             return 0
         if outcome.startswith("signal"):

@@ -149,7 +149,8 @@ class PlantNode(PlantBase):
         t_ns = stamp_ns(msg.header.stamp)
         if t_ns < self.t_ns:
             return
-        self.torques.setdefault(t_ns, {})[source] = vec(msg.wrench.torque)
+        torque = self.torques.setdefault(t_ns, {})[source] = vec(msg.wrench.torque)
+        self.note_torque(source, float(np.linalg.norm(torque)))
         self.try_advance()
 
     def on_dipole(self, msg: Vector3Stamped) -> None:

@@ -147,6 +147,8 @@ class WindowedPlantNode(PlantBase):
             total = np.zeros((len(self.plant.predicted), 3))
             for s in self.sources:
                 total = total + self.answers[s]
+                if len(self.answers[s]):
+                    self.note_torque(s, float(np.max(np.linalg.norm(self.answers[s], axis=1))))
             self.answers = {}
             try:
                 result = self.plant.offer(total)

@@ -59,6 +59,9 @@ class RunResult:
     domain_id: int = -1
     derived: set[str] = field(default_factory=set)
     """Per-sample topics the recorder wrote from the windowed exchange (nobody sent them as such)."""
+    physics: dict[str, Any] = field(default_factory=dict)
+    """The plant's final state and each source's largest torque (``PlantBase.physics``), with the
+    orbit normal and the start's spin axis (:func:`_physics`)."""
 
     @property
     def real_time_factor(self) -> float:
@@ -73,6 +76,7 @@ class RunResult:
             f"wall time:         {self.wall_time:.2f} s",
             f"real-time factor:  {self.real_time_factor:.1f}x",
         ]
+        lines += self._physics_lines()
         if self.bag:
             lines.append(f"bag:               {self.bag}")
         if self.counts:
@@ -97,6 +101,48 @@ class RunResult:
         return "\n".join(lines)
 
 
+    def _physics_lines(self) -> list[str]:
+        p = self.physics
+        if not p.get("q"):
+            return []
+        import math
+
+        import numpy as np
+        from spacecraft_sim import quaternion as quat
+
+        w = np.array(p["omega"])
+        rpm = 60.0 / (2.0 * math.pi)
+        lines = [f"spin rate:         {w[1] * rpm:.4f} rpm about body +y at t = {p['t']:.1f} s "
+                 f"(|omega| {np.linalg.norm(w) * rpm:.4f} rpm)"]
+        if p.get("orbit_normal") is not None:
+            n = np.array(p["orbit_normal"])
+
+            def angle(q: Any) -> float:
+                return math.degrees(math.acos(max(-1.0, min(1.0, float(quat.rotate(np.array(q), [0.0, 1.0, 0.0]) @ n)))))
+
+            lines.append(f"spin axis:         {angle(p['q']):.4f} deg from the orbit normal "
+                         f"({angle(p['q0']):.4f} deg at t = 0)")
+        if p.get("largest_torque"):
+            worst = sorted(p["largest_torque"].items(), key=lambda kv: -kv[1])
+            lines.append("largest torque:    " + ", ".join(f"{k} {v:.3g} N m" for k, v in worst))
+        return lines
+
+
+def _physics(scenario: Scenario, reported: dict[str, Any]) -> dict[str, Any]:
+    """The plant's report plus what the summary measures it against: the orbit normal at the epoch
+    (unit ``r x v``, eci) and the initial attitude."""
+    if not reported or getattr(scenario, "kind", "") == "tether":
+        return reported
+    import numpy as np
+    from spacecraft_sim.initial import initial_state, orbit_elements
+    from spacecraft_sim.orbit import elements_to_state
+
+    r, v = elements_to_state(orbit_elements(scenario.orbit), scenario.orbit["gravitational_parameter"])
+    n = np.cross(r, v)
+    q0, _ = initial_state(scenario)
+    return {**reported, "orbit_normal": [float(x) for x in n / np.linalg.norm(n)], "q0": [float(x) for x in q0]}
+
+
 class _Stop:
     def __init__(self) -> None:
         self.signal: int | None = None
@@ -115,9 +161,41 @@ class _Stop:
             signal.signal(s, h)
 
 
+PROGRESS_INTERVAL_S = 10.0
+"""Wall seconds between the progress lines printed when stderr is not a terminal (a log, CI)."""
+
+
+class ProgressLines:
+    """Progress for a log: one line every ``interval`` wall seconds -- simulated time, real-time
+    factor, estimated time left -- with the same ``update``/``close`` as tqdm's bar."""
+
+    def __init__(self, total_s: float, interval: float = PROGRESS_INTERVAL_S, stream: Any = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.total, self.interval, self.stream, self.clock = total_s, interval, stream or sys.stderr, clock
+        self.t0 = self.last = clock()
+        self.sim = 0.0
+
+    def update(self, delta_s: float) -> None:
+        self.sim += delta_s
+        now = self.clock()
+        if now - self.last >= self.interval:
+            self.last = now
+            wall = now - self.t0
+            factor = self.sim / wall if wall > 0 else float("inf")
+            left = (self.total - self.sim) / factor if factor > 0 else float("inf")
+            print(f"progress: t = {self.sim:.1f} / {self.total:.1f} s ({100 * self.sim / self.total:.0f} %), "
+                  f"{factor:.1f}x real time, about {left:.0f} s left", file=self.stream, flush=True)
+
+    def close(self) -> None:
+        pass
+
+
 def _progress(total_s: float, enabled: bool) -> Any:
+    """A tqdm bar on a terminal, progress lines in a log (stderr not a terminal), or nothing."""
     if not enabled:
         return None
+    if not sys.stderr.isatty():
+        return ProgressLines(total_s)
     from tqdm import tqdm
 
     return tqdm(total=round(total_s, 1), unit="sim s", dynamic_ncols=True, file=sys.stderr, leave=False, disable=None)
@@ -169,6 +247,7 @@ def run(
         result = runner(scenario, specs, bag_s, lease, progress)
         result.domain_id = lease.domain_id
         result.derived = set(derived_topics(scenario))
+        result.physics = _physics(scenario, result.physics)
         return result
     finally:
         lease.release()
@@ -262,7 +341,8 @@ def _run_single(
             recorder.close()
             counts = dict(recorder.counts)
         sent = {t: c for n in nodes.values() if n is not recorder for t, c in n.sent.items()}
-        return RunResult(ok, message, "single", plant.t_ns * 1e-9, plant.k, wall, bag, counts, sent, code)
+        return RunResult(ok, message, "single", plant.t_ns * 1e-9, plant.k, wall, bag, counts, sent, code,
+                         physics=plant.physics())
     finally:
         if bar is not None:
             bar.close()
@@ -397,10 +477,11 @@ def _run_multi(
         if name != "recorder":
             sent.update(_sent_counts(path))
     stepping = _stepping_time(logs["plant"]) if "plant" in logs else None
+    physics = _reported_physics(logs["plant"]) if "plant" in logs else {}
     shutil.rmtree(workdir, ignore_errors=True)  # params files and logs: read above
     if ok and stepping is not None:
         wall = stepping  # as in one process: from the start of the first step to the last, start-up excluded
-    return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, sent, code)
+    return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, sent, code, physics=physics)
 
 
 def _stall_message(procs: dict[str, subprocess.Popen[bytes]], t_s: float, idle: float) -> str:
@@ -450,6 +531,16 @@ def _sent_counts(log: Path) -> dict[str, int]:
     for line in reversed(log.read_text(errors="replace").splitlines()):
         if line.startswith("sent: "):
             return {str(k): int(v) for k, v in json.loads(line[len("sent: ") :]).items()}
+    return {}
+
+
+def _reported_physics(log: Path) -> dict[str, Any]:
+    """The ``physics: {...}`` line the plant prints when it stops (see ``main.run_node``)."""
+    import json
+
+    for line in reversed(log.read_text(errors="replace").splitlines()):
+        if line.startswith("physics: "):
+            return dict(json.loads(line[len("physics: "):]))
     return {}
 
 

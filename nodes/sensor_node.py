@@ -53,13 +53,17 @@ SENSOR_TYPES = {
 }
 
 
+BASE_PARAMETERS: dict[str, Any] = {"seed": 0, "step_ns": 100_000_000, "exchange": "held",
+                                   "integration_step_ns": 100_000_000}
+"""Every sensor node's parameters besides its sensor's."""
+
+
 class SensorNode(SimNode):
     sensor: str = ""
     defaults: dict[str, Any] = {}
 
     def __init__(self, **kwargs: Any):
-        base = {"seed": 0, "step_ns": 100_000_000, "exchange": "held", "integration_step_ns": 100_000_000,
-                **self.defaults}
+        base = {**BASE_PARAMETERS, **self.defaults}
         super().__init__(f"sensor_{self.sensor}", base, **kwargs)
         self.step_ns = int(self.param("step_ns"))
         params = {k: self.param(k) for k in self.defaults}

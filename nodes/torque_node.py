@@ -53,12 +53,16 @@ def environment_from_messages(msgs: dict[str, Any]) -> SimpleNamespace:
     return env
 
 
+BASE_PARAMETERS: dict[str, Any] = {"exchange": "held"}
+"""Every torque node's parameters besides its source's (``exchange``: held or stages)."""
+
+
 class TorqueNode(SimNode):
     source: str = ""
     defaults: dict[str, Any] = {}
 
     def __init__(self, **kwargs: Any):
-        super().__init__(f"torque_{self.source}", {**self.defaults, "exchange": "held"}, **kwargs)
+        super().__init__(f"torque_{self.source}", {**self.defaults, **BASE_PARAMETERS}, **kwargs)
         self.model = build_source(self.source, {k: self.param(k) for k in self.defaults})
         if self.param("exchange") == "stages":
             self._windowed()

@@ -23,3 +23,20 @@ def test_a_stopped_run_counts_the_messages_in_flight_instead():
     assert _line(s, "/a").endswith("28 / 30  (2 in flight when the run stopped)")
     assert _line(s, "/b").endswith("31 / 30  MISMATCH")
     assert _line(s, "/c").endswith("30 / 30")
+
+
+def test_progress_lines_for_a_log_give_time_factor_and_time_left():
+    """Stderr not a terminal: one line per interval of wall time, with the simulated time, the
+    real-time factor and the time left at that factor."""
+    import io
+
+    from spacecraft_sim_nodes.runner import ProgressLines
+
+    wall = [0.0]
+    out = io.StringIO()
+    p = ProgressLines(1000.0, interval=10.0, stream=out, clock=lambda: wall[0])
+    for _ in range(4):  # 100 simulated s every 3 wall s
+        wall[0] += 3.0
+        p.update(100.0)
+    assert out.getvalue().splitlines() == [
+        "progress: t = 400.0 / 1000.0 s (40 %), 33.3x real time, about 18 s left"]

@@ -66,6 +66,15 @@ def test_our_controller_spins_the_craft_up_by_the_torque_available(tmp_path):
         tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data[f"/torque/{source}"]])
         assert np.array_equal(tau, ref.torques[source]), source
 
+    report = cli("control-report", str(bag))  # 1200 s: not settled -- a warning, and the spin error in percent
+    assert report.returncode == 0, report.stdout + report.stderr
+    row = next(line for line in report.stdout.splitlines() if line.startswith(f"| {bag} |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[2] == "not settled" and "final spin error, %" in report.stdout
+    nominal = sc.load(path).controller["nominal_spin_rate"]
+    assert float(cells[6]) == pytest.approx(100 * (w[-1] / nominal - 1), abs=0.006)
+    assert f"warning: {bag} did not settle" in report.stderr
+
 
 def _joined(stream, deadline):
     """Read the runner's stderr up to the params-file line: (the environment to join, its path)."""

@@ -136,3 +136,43 @@ def test_the_multi_layout_leaves_no_work_folder(tmp_path):
                           "--no-bag", "--no-progress"], capture_output=True, text=True, timeout=300, env=env)
     assert res.returncode == 0, res.stdout + res.stderr
     assert sorted(p.name for p in tmp.iterdir()) == []
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("layout", ["single", "multi"])
+def test_the_summary_shows_the_physics_the_bag_holds(tmp_path, layout):
+    """The summary's spin rate, spin-axis angle from the orbit normal and largest torque per source
+    are those of the recorded bag: its last /plant/state and the largest |torque| on each topic."""
+    import math
+    import re
+
+    import numpy as np
+    from spacecraft_sim import quaternion as quat
+    from spacecraft_sim import scenario as sc
+    from spacecraft_sim.initial import orbit_elements
+    from spacecraft_sim.orbit import elements_to_state
+
+    from .conftest import read_bag, recorded_states
+
+    path = short_scenario(tmp_path, "20 s")
+    res = cli("run", str(path), "--bag", str(tmp_path / "bag"), "--layout", layout, "--no-progress")
+    assert res.returncode == 0, res.stdout + res.stderr
+    data = read_bag(tmp_path / "bag")
+    _t, q, w = recorded_states(data)
+    spin = float(re.search(r"spin rate:\s+(-?[0-9.]+) rpm about body \+y at t = 20\.0 s", res.stdout).group(1))
+    assert spin == pytest.approx(w[-1, 1] * 60 / (2 * math.pi), abs=1e-4)
+    s = sc.load(path)
+    r, v = elements_to_state(orbit_elements(s.orbit), s.orbit["gravitational_parameter"])
+    n = np.cross(r, v) / np.linalg.norm(np.cross(r, v))
+    end, start = (float(x) for x in re.search(r"spin axis:\s+([0-9.]+) deg from the orbit normal \(([0-9.]+) deg",
+                                               res.stdout).groups())
+    assert end == pytest.approx(math.degrees(math.acos(quat.rotate(q[-1], [0, 1, 0]) @ n)), abs=1e-4)
+    assert start == pytest.approx(7.5, abs=1e-4)  # the scenario's tilt from the orbit normal
+    line = re.search(r"largest torque:\s+(.*)", res.stdout).group(1)
+    shown = {m.group(1): float(m.group(2)) for m in re.finditer(r"(\w+) ([0-9.e+-]+) N m", line)}
+    recorded = {topic.split("/")[2]: max(math.sqrt(m.wrench.torque.x ** 2 + m.wrench.torque.y ** 2
+                                                   + m.wrench.torque.z ** 2) for _, m in msgs)
+                for topic, msgs in data.items() if topic.startswith("/torque/")}
+    assert set(shown) == set(recorded)
+    for k in shown:
+        assert shown[k] == pytest.approx(recorded[k], rel=5e-3)  # printed to 3 significant digits
