@@ -149,7 +149,7 @@ class PlantBase(SimNode):
         torque of each source (the rigid-body plants; others give nothing)."""
         plant = getattr(self, "plant", None)
         x = getattr(plant, "x", None)
-        if x is None:
+        if x is None or len(x) != 7:  # a rigid body's [q, omega] only (not the tether's state)
             return {}
         return {"t": self.t_ns * 1e-9, "q": [float(v) for v in x[:4]], "omega": [float(v) for v in x[4:7]],
                 "largest_torque": dict(sorted(self.largest_torque.items()))}

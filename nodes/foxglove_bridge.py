@@ -61,6 +61,7 @@ DEFAULTS: dict[str, Any] = {
     "record_every": 1,
     "torque_sources": [""],
     "end_ns": -1,
+    "time_offset_ns": 0,
     "queue": 64,
     "idle_timeout": 30.0,
     "cpu_share": 0.2,  # of each wall second, at most this is spent decoding and sending
@@ -125,6 +126,7 @@ class FoxgloveBridgeNode(SimNode):
         super().__init__("foxglove_bridge", DEFAULTS, **kwargs)
         self.period_ns = max(1, round(float(self.param("period")) * 1e9))
         self.end_ns = int(self.param("end_ns"))
+        self.time_offset_ns = int(self.param("time_offset_ns"))  # as the bag's log times: the epoch's Unix time
         self.idle_timeout = float(self.param("idle_timeout"))
         self.fox_context = foxglove.Context()
         self.channels: dict[str, Any] = {}
@@ -232,7 +234,7 @@ class FoxgloveBridgeNode(SimNode):
     def forward(self, topic: str, data: bytes, t_ns: int) -> None:
         """One message to its channel (and ``/plant/state`` also as the body transform)."""
         if self.watched(topic):
-            self.channels[topic].log(data, log_time=t_ns)
+            self.channels[topic].log(data, log_time=t_ns + self.time_offset_ns)
         if topic == topics.STATE:
             if self.watched(TRANSFORM_TOPIC):
                 self._transform(data, t_ns)
@@ -244,10 +246,10 @@ class FoxgloveBridgeNode(SimNode):
         from nav_msgs.msg import Odometry
 
         q = deserialize_message(data, Odometry).pose.pose.orientation
-        sec, nsec = divmod(t_ns, 1_000_000_000)
+        sec, nsec = divmod(t_ns + self.time_offset_ns, 1_000_000_000)
         self.transform.log(FrameTransform(timestamp=Timestamp(sec=sec, nsec=nsec), parent_frame_id="eci",
                                           child_frame_id="body", translation=Vector3(x=0.0, y=0.0, z=0.0),
-                                          rotation=Quaternion(x=q.x, y=q.y, z=q.z, w=q.w)), log_time=t_ns)
+                                          rotation=Quaternion(x=q.x, y=q.y, z=q.z, w=q.w)), log_time=t_ns + self.time_offset_ns)
 
     def _resync(self) -> None:
         """Skip windows the bridge lost (best-effort subscriptions, a full queue, nobody watching):

@@ -213,10 +213,27 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                     "record_every": scenario.record_every,
                     "torque_sources": sorted(scenario.torques) or [""],
                     "derived": [f"{t}:{ty}" for t, ty in derived_topics(scenario).items()] or [""],
+                    "time_offset_ns": epoch_unix_ns(scenario.epoch),
                 },
             )
         )
     return specs
+
+
+def epoch_unix_ns(epoch: str) -> int:
+    """The scenario epoch's Unix time in ns: the bag's log times are stamps plus this, so Foxglove,
+    ``ros2 bag info`` and rosbags show the run at its date (0 for an epoch before 1970, which MCAP's
+    unsigned times cannot hold: that bag counts from the epoch as 1970-01-01).  POSIX time: a leap
+    second during the run is not counted."""
+    import datetime as dt
+
+    text = epoch.strip()
+    when = dt.datetime.fromisoformat(text[:-1] + "+00:00" if text.endswith(("Z", "z")) else text)
+    if when.tzinfo is None:
+        when = when.replace(tzinfo=dt.UTC)
+    delta = when - dt.datetime(1970, 1, 1, tzinfo=dt.UTC)
+    ns = (delta.days * 86400 + delta.seconds) * 1_000_000_000 + delta.microseconds * 1000
+    return max(0, ns)
 
 
 
@@ -248,6 +265,7 @@ def add_foxglove_bridge(specs: list[NodeSpec], scenario: Scenario, port: int, pe
         "record_every": getattr(scenario, "record_every", 1),
         "torque_sources": sorted(scenario.torques) or [""],
         "end_ns": scenario.end_ns,
+        "time_offset_ns": epoch_unix_ns(scenario.epoch) if hasattr(scenario, "epoch") else 0,
     }
     for spec in specs:
         if spec.name == "plant" and "min_state_subscribers" in spec.params:

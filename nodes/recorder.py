@@ -42,6 +42,9 @@ DEFAULTS: dict[str, Any] = {
     "scenario_text": "",
     "chunk_size": 262144,
     "drain_timeout": 10.0,
+    # added to every log time in the bag: the epoch's Unix time (ns), so that readers show the run at
+    # its date; header stamps stay simulated time since the epoch (msgs_doc/README.md, "Stamps")
+    "time_offset_ns": 0,
 }
 
 _STAMP = struct.Struct("<iI")
@@ -67,7 +70,10 @@ class RecorderNode(SimNode):
         custom = {}
         if self.param("scenario_text"):
             custom["spacecraft_sim.scenario"] = self.param("scenario_text")
-        self.writer = BagWriter(self.param("bag"), chunk_size=int(self.param("chunk_size")), custom_data=custom)
+        offset = int(self.param("time_offset_ns"))
+        custom["spacecraft_sim.time_offset_ns"] = str(offset)  # log time - offset = header stamp
+        self.writer = BagWriter(self.param("bag"), chunk_size=int(self.param("chunk_size")), custom_data=custom,
+                                time_offset_ns=offset)
         self.last: dict[str, int] = {}
         self.counts: dict[str, int] = {}
         self.progress_pub = self.create_publisher(Clock, topics.RECORDER_PROGRESS, DATA_QOS)

@@ -497,8 +497,14 @@ class BagWriter:
         custom_data: Mapping[str, str] | None = None,
         ros_distro: str | None = None,
         fsync: bool = False,
+        time_offset_ns: int = 0,
     ) -> None:
         self.path = Path(path)
+        if time_offset_ns < 0:
+            raise ValueError("time_offset_ns must not be negative (MCAP times are unsigned)")
+        self.time_offset_ns = int(time_offset_ns)
+        """Added to every log and publish time written (a simulation's stamps from its epoch: the
+        epoch's Unix time, so that readers show the bag at its date)."""
         if self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
             raise FileExistsError(f"bag directory {self.path} already exists and is not empty")
         created = not self.path.exists()
@@ -593,8 +599,9 @@ class BagWriter:
         except KeyError:
             self._check_open()
             raise KeyError(f"topic {topic!r} was not added (call add_topic first)") from None
+        log = log_time_ns + self.time_offset_ns
         self._mcap.write(
-            cid, cdr_bytes, log_time_ns, log_time_ns if publish_time_ns is None else publish_time_ns, sequence
+            cid, cdr_bytes, log, log if publish_time_ns is None else publish_time_ns + self.time_offset_ns, sequence
         )
 
     def flush(self) -> None:

@@ -45,14 +45,27 @@ def short_scenario(tmp_path: Path, duration: str = "20 s", **changes) -> Path:
     return p
 
 
+def time_offset_ns(path: Path) -> int:
+    """The bag's log times minus its header stamps: the epoch's Unix time (``custom_data``)."""
+    import yaml
+
+    meta = Path(path) / "metadata.yaml"
+    if not meta.exists():
+        return 0
+    custom = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"].get("custom_data") or {}
+    return int(custom.get("spacecraft_sim.time_offset_ns", 0))
+
+
 def read_bag(path: Path) -> dict[str, list]:
-    """Every message of a bag, decoded by rosbags with only the schemas embedded in the file."""
+    """Every message of a bag, decoded by rosbags with only the schemas embedded in the file, with
+    its log time counted from the scenario's epoch (the bag's log times are epoch-based UTC)."""
     from rosbags.highlevel import AnyReader
 
+    offset = time_offset_ns(path)
     out: dict[str, list] = {}
     with AnyReader([path]) as reader:
         for con, ts, raw in reader.messages():
-            out.setdefault(con.topic, []).append((ts, reader.deserialize(raw, con.msgtype)))
+            out.setdefault(con.topic, []).append((ts - offset, reader.deserialize(raw, con.msgtype)))
     return out
 
 

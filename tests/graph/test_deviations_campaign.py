@@ -38,7 +38,9 @@ def test_campaign_report_matches_an_independent_decoding(tmp_path):
     assert res.returncode == 0, res.stderr + res.stdout
     report = (out / "report.md").read_text()
     assert "Table 2" in report and "Additive property" in report and "Prediction time" in report
-    assert (out / "figures" / "deviations.png").stat().st_size > 10_000
+    for angle in ("d_theta", "d_phi", "d_psi"):  # one figure per angle, one panel per torque and the total
+        assert (out / "figures" / f"deviations_{angle}.png").stat().st_size > 10_000
+        assert f"](figures/deviations_{angle}.png)" in report
     rows = list(csv.DictReader((out / "table2.csv").open()))
     assert [r["time_min"] for r in rows] == ["5"]
     reported = float(rows[0]["eddy_current_d_theta_arcsec"])

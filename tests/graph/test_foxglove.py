@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .conftest import ROOT, cli, read_bag, short_scenario
+from .conftest import ROOT, cli, read_bag, short_scenario, time_offset_ns
 
 LAYOUT = ROOT / "foxglove" / "layout.json"
 TRANSFORM_TOPIC = "/foxglove/body_transform"
@@ -162,11 +162,12 @@ def test_live_plant_state_equals_the_bag(tmp_path, exchange, layout):
     assert not missing, f"live stamps not in the bag: {missing[:5]}"
     assert all(live[t] == bag_raw[t] for t in stamps), "live CDR bytes differ from the bag's"
 
-    bag_msgs = {ts: m for ts, m in read_bag(bag)["/plant/state"]}  # decoded by rosbags from the bag's schema
+    offset = time_offset_ns(bag)  # log times, live and in the bag, are UTC: the epoch's Unix time + the stamp
+    bag_msgs = {ts + offset: m for ts, m in read_bag(bag)["/plant/state"]}  # decoded by rosbags from the bag's schema
     for t in stamps:
         m = deserialize_message(live[t], Odometry)  # decoded by rclpy from the live bytes
         b = bag_msgs[t]
-        assert m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == t
+        assert m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == t - offset
         got = [m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
                m.pose.pose.orientation.z, m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z]
         want = [b.pose.pose.orientation.w, b.pose.pose.orientation.x, b.pose.pose.orientation.y,

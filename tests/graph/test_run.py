@@ -176,3 +176,29 @@ def test_the_summary_shows_the_physics_the_bag_holds(tmp_path, layout):
     assert set(shown) == set(recorded)
     for k in shown:
         assert shown[k] == pytest.approx(recorded[k], rel=5e-3)  # printed to 3 significant digits
+
+
+@pytest.mark.ros
+def test_the_bag_is_dated_at_the_scenarios_epoch(tmp_path):
+    """Log times are UTC from the epoch (1975-03-21T12:31:00Z for ARRS), so a reader shows the run
+    at its date; header stamps stay simulated seconds since the epoch, and log time minus the
+    recorded offset gives them back."""
+    import datetime as dt
+
+    import yaml
+    from rosbags.highlevel import AnyReader
+
+    path = short_scenario(tmp_path, "5 s")
+    epoch = yaml.safe_load(path.read_text())["epoch"]
+    res = cli("run", str(path), "--bag", str(tmp_path / "bag"), "--no-progress")
+    assert res.returncode == 0, res.stdout + res.stderr
+    expected = dt.datetime.fromisoformat(epoch.replace("Z", "+00:00"))
+    with AnyReader([tmp_path / "bag"]) as reader:
+        first = dt.datetime.fromtimestamp(reader.start_time / 1e9, tz=dt.UTC)
+        assert first == expected  # rosbags' start time
+        for con, ts, raw in reader.messages(connections=[c for c in reader.connections if c.topic == "/plant/state"]):
+            m = reader.deserialize(raw, con.msgtype)
+            stamp = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+            assert ts - stamp == round(expected.timestamp()) * 1_000_000_000
+    info = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["starting_time"]["nanoseconds_since_epoch"] == round(expected.timestamp()) * 1_000_000_000
