@@ -41,6 +41,7 @@ NODE_MODULES = {
     "torque_solar_pressure": "torque_solar_pressure",
     "torque_aerodynamic": "torque_aerodynamic",
     "controller": "controller",
+    "estimator": "estimator",  # issue 12: the EKF on the mappers' transits
     **{f"sensor_{s}": f"sensor_{s}" for s in
        ("magnetometer", "horizon", "spinner_horizon", "sun_sensor", "sun_mapper", "star_mapper", "gyro")},
 }
@@ -106,8 +107,17 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--convention", choices=("paper", "native"), default="paper",
                    help="read phi and psi in seed 000's inertial frame (paper, the default: eci turned "
                    "180 deg about X, docs/table2.md) or in eci (native)")
-    cr = sub.add_parser("control-report", help="settling time and dipole energy of closed-loop bags")
-    cr.add_argument("bags", nargs="+")
+    cr = sub.add_parser("control-report", help="settling time and dipole energy of closed-loop bags",
+                        description="One row per bag: the settling time (from when the spin axis stays within "
+                        "1 deg of the orbit normal and the spin within 1 percent of nominal to the end), the applied "
+                        "dipole's integrals up to it (the whole run if it never settles: a warning says so), "
+                        "and the final errors.  Read from /plant/state and /control/dipole (the commanded dipole).")
+    cr.add_argument("bags", nargs="+", help="bag folders of closed-loop runs (spinner_magnetic_control.yaml and kin)")
+    est = sub.add_parser("estimate", help="attitude determination on a bag's mapper transits, scored against its truth")
+    est.add_argument("bag", help="bag folder of a run with the mappers (e.g. scenarios/arrs_mappers.yaml)")
+    est.add_argument("--torques", help="the model's torque subset (none, 1+2, 1+2+5, all five; default the scenario's)")
+    est.add_argument("--process-noise", metavar="Q", help="white angular acceleration, e.g. '1e-16 rad^2/s^3' "
+                     "(default the scenario's estimator.process_noise)")
     from .campaign_engine import add_parser as _campaign_parser  # spacecraft-sim campaign SPEC
 
     _campaign_parser(sub)
@@ -393,6 +403,16 @@ def _main(argv: list[str] | None = None) -> int:
         return int(module.main([sys.argv[0], *args.ros_args]))
     if args.command == "control-report":
         return _control_report(args.bags)
+    if args.command == "estimate":  # issue 12: spacecraft_sim/determination/bag.py
+        _end_start_up()
+        from spacecraft_sim.determination.bag import estimate_bag
+
+        try:
+            print(estimate_bag(args.bag, args.torques, args.process_noise).report())
+        except (OSError, ValueError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        return 0
     if args.command == "campaign":
         from .campaign_engine import main as _campaign_main
 

@@ -52,6 +52,10 @@ SENSOR_NODES = {
 """Sensor -> node class (module ``sensor_<name>``)."""
 
 
+TRANSIT_EVENTS = ("star_mapper", "sun_mapper")
+"""Mappers: with the windowed exchange, one message per transit (``msgs_doc/topics/transits.md``)."""
+
+
 def windowed(scenario: Scenario) -> bool:
     return scenario.plant.get("exchange") == "stages"
 
@@ -100,7 +104,12 @@ def _closed_loop_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
         out[topics.DIPOLE_COMMAND] = (topics.DIPOLE_COMMAND_TYPE, end, True)
     for name, cfg in scenario.sensors.items():
         every = steps_between_samples(cfg["rate"], scenario.step)
-        out[sensor_topic(name)] = (SENSOR_TYPES[name], (scenario.steps // every) * every * scenario.step_ns, False)
+        last = (scenario.steps // every) * every * scenario.step_ns
+        if windowed(scenario) and name in TRANSIT_EVENTS:
+            last = end  # transit events, the last window's end mark at the end (msgs_doc/topics/transits.md)
+        out[sensor_topic(name)] = (SENSOR_TYPES[name], last, False)
+    if scenario.estimator is not None:
+        out[topics.ESTIMATE] = (topics.ESTIMATE_TYPE, end, False)  # its last estimate is the run's end
     return out
 
 
@@ -154,6 +163,11 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         if windowed(scenario):
             params.update(exchange="stages", integration_step_ns=scenario.integration_step_ns)
         specs.append(NodeSpec(f"sensor_{name}", f"sensor_{name}", SENSOR_NODES[name], params))
+    if scenario.estimator is not None:  # issue 12: the EKF on the mappers' transits
+        specs.append(NodeSpec("estimator", "estimator", "EstimatorNode", {
+            "scenario_text": scenario.source_text,
+            "mappers": [m for m in TRANSIT_EVENTS if m in scenario.sensors],
+        }))
     if scenario.controller is not None and scenario.controller["type"] != "external":
         specs.append(NodeSpec("controller", "controller", "ControllerNode",
                               {"scenario_text": scenario.source_text, "kind": scenario.controller["type"]}))
@@ -171,6 +185,8 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             "input_timeout": scenario.plant["input_timeout"],
             "min_stage_subscribers": 1 + len(scenario.torques) + int(recording),
             "wait_for_recorder": recording,
+            "min_trajectory_subscribers": len(scenario.sensors) + int(recording),
+            "wait_for_publishers": [f"{topics.ESTIMATE}:{topics.ESTIMATE_TYPE}"] if scenario.estimator else [""],
         }))
     else:
         actuator = scenario.torques.get("magnetic_actuator")

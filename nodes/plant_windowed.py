@@ -24,7 +24,7 @@ from std_msgs.msg import Float64MultiArray
 from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
 from . import topics
-from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, set_stamp, stamp_ns
+from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class, set_stamp, stamp_ns
 from .main import run_node
 from .windows import pack, unpack
 
@@ -42,6 +42,11 @@ DEFAULTS: dict[str, Any] = {
     "startup_timeout": 30.0,
     "min_stage_subscribers": 1,
     "wait_for_recorder": False,
+    # start-up: the sensor nodes (and the recorder) on /plant/trajectory, and nodes downstream of
+    # them ("topic:type", e.g. the estimator's output): a node that joins after the plant has exited
+    # gets nothing of the transient-local histories
+    "min_trajectory_subscribers": 0,
+    "wait_for_publishers": [""],
 }
 
 
@@ -69,6 +74,12 @@ class WindowedPlantNode(PlantBase):
             self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
         self.env_seen_ns = -1
         self.env_sub = self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_probe, DATA_QOS)
+        self.min_trajectory_subs = int(p("min_trajectory_subscribers"))
+        self.publisher_probes = {}
+        for spec in (s for s in p("wait_for_publishers") if s):
+            name, type_name = spec.split(":")[:2]
+            self.publisher_probes[name] = self.create_subscription(message_class(type_name), name, lambda _m: None,
+                                                                   DATA_QOS, raw=True)
         self.answers: dict[str, np.ndarray] = {}
         self.steps = -1  # the current window's steps; -1: none begun
 
@@ -81,6 +92,12 @@ class WindowedPlantNode(PlantBase):
         for source, sub in self.torque_subs.items():
             if sub.get_publisher_count() < 1:
                 missing.append(f"a publisher of {topics.torque_stages(source)} (node torque_{source})")
+        n = self.trajectory_pub.get_subscription_count()
+        if n < self.min_trajectory_subs:
+            missing.append(f"{self.min_trajectory_subs - n} more subscriber(s) to {topics.PLANT_TRAJECTORY} (the sensors)")
+        for name, sub in self.publisher_probes.items():
+            if sub.get_publisher_count() < 1:
+                missing.append(f"a publisher of {name}")
         return missing
 
     def begin(self) -> None:

@@ -11,14 +11,17 @@ exchange (``exchange: stages``) a sensor samples each converged window's ``/plan
 from __future__ import annotations
 
 import struct
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
+from rclpy.duration import Duration
 from sensor_msgs.msg import Imu, MagneticField, PointCloud2, PointField
 from std_msgs.msg import Float64MultiArray
 
+from spacecraft_sim.sensors.mapper_steps import window_transits
 from spacecraft_sim.sensors.registry import build_sensor, published_vector
 from spacecraft_sim.window import env_at
 
@@ -36,6 +39,11 @@ TRANSIT_FIELDS = [
     PointField(name="star_id", offset=12, datatype=PointField.UINT32, count=1),
     PointField(name="magnitude", offset=16, datatype=PointField.FLOAT32, count=1),
 ]
+
+
+def transit_stamp(time_s: float) -> int:
+    """The stamp of a transit event: its time rounded to the nanosecond (0 before the epoch)."""
+    return max(0, round(time_s * 1e9))
 
 
 def sensor_topic(name: str) -> str:
@@ -108,6 +116,10 @@ class SensorNode(SimNode):
             if t0 not in self.env_windows:
                 return  # windows are sampled in order
             traj, env = self.trajectories.pop(t0), self.env_windows.pop(t0)
+            if self.model.read_steps is not None:  # a mapper: every integration step
+                self.publish_transits(traj, env)
+                self.sampled = t0
+                continue
             rows = range(traj.steps) if traj.steps else range(1)
             for i in rows:
                 t_ns = t0 + i * self.h_ns
@@ -115,6 +127,25 @@ class SensorNode(SimNode):
                     continue
                 self.sample(t_ns, traj.rows[i, :4], traj.rows[i, 4:], env_at(env.rows, 2 * i))
             self.sampled = t0
+
+    def _watch_for_the_end(self) -> None:
+        """A windowed mapper's last end mark goes out as the run ends: finish once it is acknowledged
+        (a participant destroyed earlier can take unacknowledged samples with it)."""
+        stepped = self.param("exchange") == "stages" and self.model.read_steps is not None
+        if not stepped or self.pub.wait_for_all_acked(Duration(seconds=0)):
+            super()._watch_for_the_end()
+        elif self.count_publishers(topics.CLOCK):
+            self._clock_seen = True
+
+    def publish_transits(self, traj: Any, env: Any) -> None:
+        """A mapper in the windowed exchange: one message per transit of the window, stamped at
+        its time, then the window's end mark (no rows, stamped at the window's end):
+        ``msgs_doc/topics/transits.md``."""
+        if traj.steps == 0:
+            return  # the final zero-step window: the previous window's end mark was the run's end
+        for row in window_transits(self.model.read_steps, traj.t0_ns, self.h_ns, traj.rows, env.rows):
+            self.send(self.pub, self.message(transit_stamp(row[0]), SimpleNamespace(transits=(row,))))
+        self.send(self.pub, self.message(traj.t0_ns + traj.steps * self.h_ns, SimpleNamespace(transits=())))
 
     def sample(self, t_ns: int, q: np.ndarray, omega: np.ndarray, env: Any) -> None:
         """One sample of the sensor at ``t_ns`` (on its sample steps): read the model, publish."""

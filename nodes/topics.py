@@ -45,6 +45,10 @@ TYPES = {
 }
 TORQUE_TYPE = "geometry_msgs/msg/WrenchStamped"
 
+# The attitude estimator on the mappers' transits (issue 12; msgs_doc/topics/estimator.md)
+ESTIMATE = "/estimator/attitude"
+ESTIMATE_TYPE = "nav_msgs/msg/Odometry"
+
 # Seed 001's tether graph (kind: tether; msgs_doc/topics/tether.md)
 TETHER_STATE = "/tether/state"
 TETHER_STATE_TYPE = "sensor_msgs/msg/JointState"

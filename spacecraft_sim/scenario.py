@@ -40,6 +40,7 @@ from .schema import (
     optional,
     required,
 )
+from .scenario_estimator import ESTIMATOR, check_estimator
 from .scenario_limits import check_integrable
 from .units import UnitError, quantity, show
 
@@ -304,6 +305,7 @@ SENSORS = Named(
                 "rate": required(RATE),
                 "timing_noise_std": default(Q("s", lo=0.0, hi=1.0), 0.0),
                 "tilt": optional(Q(lo=0.0, hi=math.pi / 2, hi_open=True, **ANGLE)),
+                "half_length": optional(Q(lo=0.0, lo_open=True, hi=math.pi / 2, **ANGLE)),  # along-slit half field
             },
             doc="V-slit sun mapper of a spinner: transit times",
         ),
@@ -316,6 +318,11 @@ SENSORS = Named(
                 "rate": required(RATE),
                 "timing_noise_std": default(Q("s", lo=0.0, hi=1.0), 0.0),
                 "limiting_magnitude": default(Q("", lo=-2.0, hi=8.0), 3.5),
+                # slit geometry (issue 12): tilts of the V pair about the boresight, along-slit half field
+                "slit_tilts": optional(Arr("rad", (2,), limit=math.pi / 2)),
+                "half_length": optional(Q(lo=0.0, lo_open=True, hi=math.pi / 2, **ANGLE)),
+                "magnitude_noise_std": optional(Q("", lo=0.0, hi=5.0)),
+                "earth_margin": optional(Q(lo=0.0, hi=math.pi / 2, **ANGLE)),  # around the Earth's disk
             },
             doc="slit star mapper of a spinner: transit times, star ids and magnitudes",
         ),
@@ -402,6 +409,7 @@ TOP = Section(
         "controller": optional(CONTROLLER),
         "plant": default(PLANT, {}),
         "recorder": default(RECORDER, {}),
+        "estimator": optional(ESTIMATOR),  # issue 12: spacecraft_sim/scenario_estimator.py
     },
     check=_check_top,
 )
@@ -429,6 +437,7 @@ class Scenario:
     source_text: str = ""
     path: str = ""
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
+    estimator: dict[str, Any] | None = None  # scenario_estimator.ESTIMATOR
 
     @property
     def step_ns(self) -> int:
@@ -504,6 +513,7 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
             n = rec / h
             if abs(n - round(n)) > 1e-9 * n or round(n) < 1:
                 raise ScenarioError("recorder.record_step", "must be a whole number of integration steps")
+    check_estimator(d)
     integ = d["integration_step"] or step
     substeps = max(1, round(step / integ))
     return Scenario(
@@ -522,6 +532,7 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
         controller=d["controller"],
         plant=d["plant"],
         recorder=d["recorder"],
+        estimator=d["estimator"],
         source_text=source_text,
         path=path,
         raw=dict(data) if isinstance(data, dict) else {},

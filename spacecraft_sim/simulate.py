@@ -40,6 +40,9 @@ class Trajectory:
     """With the magnetic actuator: the dipole applied over ``[t_k, t_{k+1})``, (N+1, 3) A m^2."""
     sensors: dict[str, dict[int, tuple[float, float, float]]] = field(default_factory=dict)
     """Vector-like sensors: step -> the published x, y, z."""
+    transits: dict[str, list[tuple[float, int, int, float]]] = field(default_factory=dict)
+    """The windowed exchange's mappers: every transit (time s, slit, star id, magnitude) in the
+    order the mapper node publishes them (``msgs_doc/topics/transits.md``)."""
 
 
 def environment_model(scenario: Scenario) -> EnvironmentModel:
@@ -63,7 +66,7 @@ class _Loop:
     """The sensors, the controller and the actuator's latency rule of a plain-loop run, as the
     graph's sensor, controller and actuator nodes run them (both exchanges share this)."""
 
-    def __init__(self, scenario: Scenario, names: list[str], controller: str | None) -> None:
+    def __init__(self, scenario: Scenario, names: list[str], controller: str | None, windowed: bool = False) -> None:
         self.actuator = None
         self.lag = 0
         if "magnetic_actuator" in names:
@@ -77,6 +80,10 @@ class _Loop:
                         for s in sorted(scenario.sensors)}
         self.previous: dict[str, tuple[float, np.ndarray] | None] = {s: None for s in self.sensors}
         self.readings: dict[str, dict[int, tuple[float, float, float]]] = {s: {} for s in self.sensors}
+        # The windowed exchange: the mappers read every integration step of a converged window
+        # (sample_window), not the exchange steps (sensors/mapper_steps.py).
+        self.stepped = {s for s, m in self.sensors.items() if windowed and m.read_steps is not None}
+        self.transits: dict[str, list[tuple[float, int, int, float]]] = {s: [] for s in self.stepped}
         self.ctrl = None
         if closed:
             from .control.from_scenario import build_controller
@@ -92,7 +99,7 @@ class _Loop:
     def sample(self, k: int, t: float, x: np.ndarray, env: object) -> None:
         """Exchange step ``k`` at ``t`` s: the sensors due read the state ``x``, the controller commands."""
         for s, model in self.sensors.items():
-            if k % model.every:
+            if k % model.every or s in self.stepped:
                 continue
             reading = model.read(t, x[:4], x[4:], env, self.previous[s])
             self.previous[s] = (t, x[:4].copy())
@@ -105,6 +112,14 @@ class _Loop:
             meas = {"roll": h[0] if h is not None else None, "b_body": np.array(r["magnetometer"][k]),
                     "omega_body": np.array(r["gyro"][k])}
             self.commands[k] = self.ctrl.step(t, meas)
+
+    def sample_window(self, t0_ns: int, h_ns: int, states: np.ndarray, rows: np.ndarray) -> None:
+        """The mappers' transits of one converged window (``M + 1`` grid states, its ``/env/stages``
+        rows), as the mapper nodes publish them."""
+        from .sensors.mapper_steps import window_transits
+
+        for s in sorted(self.stepped):
+            self.transits[s].extend(window_transits(self.sensors[s].read_steps, t0_ns, h_ns, states, rows))
 
     def applied(self, k: int) -> np.ndarray:
         """The dipole held over exchange step ``k``: the command stamped ``t_{k-1-latency}``, saturated."""
@@ -186,7 +201,7 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
     plant = WindowedPlant(scenario.spacecraft["inertia"], q0, omega0, h_ns, m, tolerance)
     envs = HalfStepEnvironment(environment_model(scenario), h_ns)
 
-    loop = _Loop(scenario, names, controller)
+    loop = _Loop(scenario, names, controller, windowed=True)
     if loop.actuator is not None and m * h_ns != scenario.step_ns:
         raise ValueError("with a magnetic actuator a window is one exchange step (the command's hold)")
     qs = np.empty((n_steps + 1, 4))
@@ -226,8 +241,10 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
             if t_ns % scenario.step_ns:
                 continue
             loop.sample(t_ns // scenario.step_ns, t_ns * 1e-9, res.states[i], env_at(rows, 2 * i))
+        if steps:
+            loop.sample_window(t0_ns, h_ns, res.states, rows)
         if steps == 0:
             break
     t = np.arange(n_steps + 1) * (h_ns * 1e-9)
-    return WindowedTrajectory(t, qs, ws, taus, loop.commands, loop.dipoles, loop.readings, passes=passes,
-                              windows=windows)
+    return WindowedTrajectory(t, qs, ws, taus, loop.commands, loop.dipoles, loop.readings, loop.transits,
+                              passes=passes, windows=windows)

@@ -73,9 +73,17 @@ def slit_terms(u_eci: Array, q: Array, omega: Array, slit: Slit) -> tuple[Array,
     u_b = u_eci @ quat.dcm(q)  # rows C^T u
     n = slit.normal
     g = u_b @ n
-    g_dot = np.cross(u_b, omega) @ n
+    g_dot = _cross(u_b, omega) @ n
     alpha = np.arctan2(u_b @ slit.along, u_b @ slit.boresight)
-    return g, g_dot, alpha, np.cross(n, u_b)
+    return g, g_dot, alpha, _cross(n, u_b)
+
+
+def _cross(a: Array, b: Array) -> Array:
+    """``a x b`` over the last axis (numpy's formula, without its per-call axis handling)."""
+    x = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    y = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    z = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return np.stack((x, y, z), axis=-1)
 
 
 def match_star(catalogue: StarCatalogue, slit: Slit, magnitude: float, q: Array, omega: Array,
@@ -84,17 +92,26 @@ def match_star(catalogue: StarCatalogue, slit: Slit, magnitude: float, q: Array,
     """Identify one star transit (module doc).  ``p_theta`` is the predicted covariance of the
     body error angle (3x3) at the transit time.  Returns (status, candidate or None, number of
     candidates in the gate)."""
-    g, g_dot, alpha, h = slit_terms(catalogue.unit_vectors, q, omega, slit)
+    # Screen: d2 >= g^2 / s and s <= trace(P) + (sigma_t |omega|)^2 (|n x u_b| <= 1, |g_dot| <= |omega|),
+    # so a star with g^2 above ambiguity_factor * gate times that bound can be neither the match nor
+    # a rival: only the few others are scored (the same decisions, ~10x less work per transit).
+    u = catalogue.unit_vectors
+    g_all = (u @ quat.dcm(q)) @ slit.normal
+    s_max = float(np.trace(p_theta)) + (sigma_t * float(np.linalg.norm(omega))) ** 2
+    near = np.flatnonzero(g_all * g_all <= gates.ambiguity_factor * gates.star * s_max * (1.0 + 1e-9))
+    if near.size == 0:
+        return UNIDENTIFIED, None, 0
+    g, g_dot, alpha, h = slit_terms(u[near], q, omega, slit)
     r = (g_dot * sigma_t) ** 2
     s = np.einsum("ij,jk,ik->i", h, p_theta, h) + r
-    dm = (magnitude - catalogue.magnitudes) / sigma_mag if math.isfinite(magnitude) else 0.0
+    dm = (magnitude - catalogue.magnitudes[near]) / sigma_mag if math.isfinite(magnitude) else 0.0
     d2 = g * g / s + dm * dm
     pointing = 3.0 * math.sqrt(max(float(np.trace(p_theta)), 0.0))
     ok = (np.abs(alpha) <= slit.half_length + pointing) & (np.abs(g_dot) > 0.0)
     if r_eci is not None:
         rn = np.linalg.norm(r_eci)
         rho = math.asin(min(1.0, R_EARTH / rn))
-        ok &= catalogue.unit_vectors @ (-r_eci / rn) < math.cos(max(0.0, rho - math.radians(2.0)))
+        ok &= u[near] @ (-r_eci / rn) < math.cos(max(0.0, rho - math.radians(2.0)))
     d2 = np.where(ok, d2, np.inf)
     inside = np.flatnonzero(d2 <= gates.star)
     if inside.size == 0:
@@ -103,8 +120,8 @@ def match_star(catalogue: StarCatalogue, slit: Slit, magnitude: float, q: Array,
     others = np.delete(d2, best)
     if inside.size > 1 or (others.size and np.min(others) <= gates.ambiguity_factor * gates.star):
         return AMBIGUOUS, None, int(np.count_nonzero(d2 <= gates.ambiguity_factor * gates.star))
-    cand = Candidate(best, float(-g[best]), float(s[best]), float(g_dot[best]), h[best].copy(), float(r[best]),
-                     float(d2[best]))
+    cand = Candidate(int(near[best]), float(-g[best]), float(s[best]), float(g_dot[best]), h[best].copy(),
+                     float(r[best]), float(d2[best]))
     return IDENTIFIED, cand, 1
 
 

@@ -20,6 +20,7 @@ from ..constants import AU
 from .gyro import Gyro
 from .horizon import HorizonSensor, SpinnerHorizonSensor
 from .magnetometer import Magnetometer
+from .mapper_steps import mapper_steps
 from .star_mapper import StarMapper
 from .sun_sensor import SunMapper, SunSensor
 
@@ -42,6 +43,9 @@ class SensorSource:
     needs: tuple[str, ...]
     every: int  # exchange steps between samples
     read: Callable[[float, np.ndarray, np.ndarray, Any, tuple[float, np.ndarray] | None], Reading]
+    read_steps: Callable[..., list[tuple[float, int, int, float]]] | None = None
+    """Mappers: the transits along samples at every integration step, ``(t, q, r, sun_direction)``
+    arrays (:func:`spacecraft_sim.sensors.mapper_steps.mapper_steps`; the windowed exchange)."""
 
 
 def published_vector(source: SensorSource, reading: Reading) -> tuple[float, float, float] | None:
@@ -106,7 +110,7 @@ def build_sensor(name: str, params: dict[str, Any], seed: int, step_s: float) ->
         return SensorSource(name, "vector", ("r", "sun_direction"), every, read)
     if name == "sun_mapper":
         sm = SunMapper(rng=rng, rate_hz=rate, timing_noise_std=p.get("timing_noise_std", 0.0),
-                       **({"tilt": p["tilt"]} if "tilt" in p else {}))
+                       **{k: p[k] for k in ("tilt", "half_length") if k in p})
 
         def read(t, q, omega, env, prev):  # type: ignore[no-untyped-def]
             if prev is None:
@@ -114,10 +118,12 @@ def build_sensor(name: str, params: dict[str, Any], seed: int, step_s: float) ->
             hits = sm.measure(prev[0], prev[1], t, q, _sun_position(env), env.r)
             return Reading(transits=tuple((float(h.time), int(h.slit_id), 0, -26.74) for h in hits))
 
-        return SensorSource(name, "transits", ("r", "sun_direction"), every, read)
+        return SensorSource(name, "transits", ("r", "sun_direction"), every, read,
+                            lambda t, q, r, sun: mapper_steps(sm, t, q, r, sun))
     if name == "star_mapper":
+        extra = {k: p[k] for k in ("slit_tilts", "half_length", "magnitude_noise_std", "earth_margin") if k in p}
         st = StarMapper(rng=rng, rate_hz=rate, timing_noise_std=p.get("timing_noise_std", 0.0),
-                        limiting_magnitude=p.get("limiting_magnitude", 3.5))
+                        limiting_magnitude=p.get("limiting_magnitude", 3.5), **extra)
 
         def read(t, q, omega, env, prev):  # type: ignore[no-untyped-def]
             if prev is None:
@@ -126,7 +132,8 @@ def build_sensor(name: str, params: dict[str, Any], seed: int, step_s: float) ->
             return Reading(transits=tuple((float(h.time), int(h.slit_id), int(h.star_id), float(h.magnitude))
                                           for h in hits))
 
-        return SensorSource(name, "transits", ("r", "sun_direction"), every, read)
+        return SensorSource(name, "transits", ("r", "sun_direction"), every, read,
+                            lambda t, q, r, sun: mapper_steps(st, t, q, r, sun))
     if name == "gyro":
         g = Gyro(rng=rng, rate_hz=rate, noise_std=p.get("noise_std", 0.0))
 

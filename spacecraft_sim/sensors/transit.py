@@ -32,6 +32,7 @@ inside one piece (a grazing pass) are not resolved.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -97,9 +98,9 @@ class Slit:
         object.__setattr__(self, "along", a)
         object.__setattr__(self, "half_length", float(self.half_length))
 
-    @property
+    @cached_property
     def normal(self) -> Array:
-        """Unit normal of the slit plane, ``boresight x along`` (body)."""
+        """Unit normal of the slit plane, ``boresight x along`` (body; computed once)."""
         return np.cross(self.boresight, self.along)
 
     def along_angle(self, u_body: ArrayLike) -> float:

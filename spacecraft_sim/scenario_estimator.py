@@ -1,0 +1,91 @@
+"""The scenario's ``estimator:`` section (issue 12): the attitude estimator node on the mappers'
+transits, and what its vehicle model carries.
+
+    estimator:
+      torques: all five        # a subset of seed 000's: none, 1+2, 1+2+5, all five; or source names, comma-separated
+      eddy_model: sphere       # optional: overrides torques.eddy_current.model in the estimator's model
+      estimate: eddy_k         # optional, comma-separated: eddy_k, residual_moment (the coefficients in the state)
+      initial_attitude_sigma: 0.1 deg   # the prior, 1 sigma per axis (the start is drawn from it)
+      initial_rate_sigma: 1e-4 rad/s
+      parameter_sigma: 0.1     # estimated coefficients: 1 sigma relative to the nominal value
+      process_noise: 1e-18 rad^2/s^3    # white angular acceleration
+
+Needs ``plant.exchange: stages`` (transits at every integration step) and a star mapper.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from .schema import Choice, Q, ScenarioError, Section, Text, default, optional
+
+SOURCES = ("residual_magnetic", "eddy_current", "gravity_gradient", "aerodynamic", "solar_pressure")
+PARAMETERS = ("eddy_k", "residual_moment")
+
+
+def torque_subset(text: str) -> tuple[str, ...]:
+    """The torque sources an ``estimator.torques`` text names (a subset name or source names)."""
+    from .determination.model import SUBSETS
+
+    if text in SUBSETS:
+        return SUBSETS[text]
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    return tuple(s for s in SOURCES if s in names)
+
+
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(n.strip() for n in text.split(",") if n.strip())
+
+
+def _check(path: str, d: dict[str, Any]) -> None:
+    from .determination.model import SUBSETS
+
+    if d["torques"] not in SUBSETS:
+        bad = [n for n in _names(d["torques"]) if n not in SOURCES]
+        if bad or not _names(d["torques"]):
+            raise ScenarioError(f"{path}.torques", f"{d['torques']!r}: a subset ({', '.join(SUBSETS)}) or "
+                                f"comma-separated sources ({', '.join(SOURCES)})")
+    bad = [n for n in _names(d["estimate"]) if n not in PARAMETERS]
+    if bad:
+        raise ScenarioError(f"{path}.estimate", f"{bad[0]!r} is not one of {', '.join(PARAMETERS)}")
+    subset = torque_subset(d["torques"])
+    est = _names(d["estimate"])
+    if "eddy_k" in est and "eddy_current" not in subset:
+        raise ScenarioError(f"{path}.estimate", "eddy_k needs eddy_current in estimator.torques")
+    if "residual_moment" in est and "residual_magnetic" not in subset:
+        raise ScenarioError(f"{path}.estimate", "residual_moment needs residual_magnetic in estimator.torques")
+
+
+ESTIMATOR = Section(
+    {
+        "torques": default(Text(), "all five"),
+        "eddy_model": optional(Choice(("sphere", "three_coefficient"))),
+        "estimate": default(Text(), ""),
+        "initial_attitude_sigma": default(Q("rad", lo=0.0, lo_open=True, hi=math.pi, display="deg"),
+                                          math.radians(0.1)),
+        "initial_rate_sigma": default(Q("rad/s", lo=0.0, lo_open=True, hi=1.0), 1e-4),
+        "parameter_sigma": default(Q("", lo=0.0, lo_open=True, hi=10.0), 0.1),
+        "process_noise": default(Q("rad**2/s**3", lo=0.0, hi=1.0), 1e-18),
+    },
+    check=_check,
+    doc="the attitude estimator on the mappers' transits (issue 12): its model's torque subset, the "
+    "estimated coefficients, the prior",
+)
+
+
+def check_estimator(d: dict[str, Any]) -> None:
+    """What the estimator needs from the rest of the scenario."""
+    if d.get("estimator") is None:
+        return
+    if d["plant"]["exchange"] != "stages":
+        raise ScenarioError("estimator", "needs plant.exchange: stages (the mappers' transits at every integration step)")
+    if "star_mapper" not in d["sensors"]:
+        raise ScenarioError("sensors.star_mapper", "missing (required by estimator)")
+    missing = [s for s in torque_subset(d["estimator"]["torques"]) if s not in d["torques"]]
+    if missing:
+        raise ScenarioError("estimator.torques", f"{missing[0]} is not among the scenario's torques (its coefficients come from there)")
+    est = _names(d["estimator"]["estimate"])
+    model = d["estimator"]["eddy_model"] or (d["torques"].get("eddy_current") or {}).get("model")
+    if "eddy_k" in est and model != "sphere":
+        raise ScenarioError("estimator.estimate", "eddy_k is estimated with the sphere eddy model")
