@@ -65,7 +65,7 @@ class _BoundedLoader(yaml.SafeLoader):
                 _short(str(index.value)) if isinstance(index, ScalarNode) else "(key)")
             self._keys.append(label)
         try:
-            mark = self.peek_event().start_mark
+            mark = self.peek_event().start_mark  # type: ignore[no-untyped-call]
             if self.check_event(AliasEvent):
                 node = super().compose_node(parent, index)
                 self._count(self._sizes.get(id(node), 1), mark)

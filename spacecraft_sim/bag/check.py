@@ -48,7 +48,7 @@ from mcap.summary import Summary
 
 from .. import yamlsafe
 from .qos import dump_yaml_cpp
-from .writer import INT64_MAX, McapFileWriter, bag_metadata, write_metadata_yaml
+from .writer import DEFAULT_CHUNK_SIZE, INT64_MAX, McapFileWriter, bag_metadata, write_metadata_yaml
 
 __all__ = [
     "BagNotFoundError",
@@ -292,7 +292,8 @@ def _scan(
     return r
 
 
-def _scan_chunk(r: _ScanResult, chunk: Chunk, offset: int, on_schema, on_channel, on_message) -> None:
+def _scan_chunk(r: _ScanResult, chunk: Chunk, offset: int, on_schema: Callable[[Schema], None] | None,
+                on_channel: Callable[[Channel], None] | None, on_message: Callable[[Message], None] | None) -> None:
     try:
         inner = breakup_chunk(chunk, validate_crc=True)
     except CRCValidationError:
@@ -587,12 +588,12 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
 
     topics: dict[str, TopicReport] = {}
     for cid, ch in sorted(channels.items()):
-        sc = schemas.get(ch.schema_id)
-        schema_ok = sc is not None and sc.encoding == "ros2msg" and len(sc.data) > 0
-        if sc is None:
+        schema = schemas.get(ch.schema_id)
+        schema_ok = schema is not None and schema.encoding == "ros2msg" and len(schema.data) > 0
+        if schema is None:
             problems.append(f"topic {ch.topic}: schema {ch.schema_id} missing")
         elif not schema_ok:
-            problems.append(f"topic {ch.topic}: schema {sc.name!r} empty or not ros2msg ({sc.encoding!r})")
+            problems.append(f"topic {ch.topic}: schema {schema.name!r} empty or not ros2msg ({schema.encoding!r})")
         if ch.message_encoding != "cdr":
             problems.append(f"topic {ch.topic}: message encoding {ch.message_encoding!r}, not cdr")
         for key in ("offered_qos_profiles", "topic_type_hash"):
@@ -602,7 +603,7 @@ def check_bag(path: str | os.PathLike[str]) -> BagReport:
             problems.append(f"topic {ch.topic} has several channels")
         topics[ch.topic] = TopicReport(
             ch.topic,
-            sc.name if sc else "",
+            schema.name if schema else "",
             scan.counts.get(cid, 0),
             ch.metadata.get("topic_type_hash", ""),
             _qos_list(ch),
@@ -807,7 +808,7 @@ def recover_bag(
             w = McapFileWriter(
                 tmp,
                 compression=_first_chunk_compression(f, size) or None,
-                **({"chunk_size": chunk_size} if chunk_size else {}),
+                chunk_size=chunk_size or DEFAULT_CHUNK_SIZE,
                 chunk_interval_s=None,
             )
         schema_map: dict[int, int] = {}

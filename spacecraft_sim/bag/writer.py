@@ -43,7 +43,7 @@ import struct
 import time
 import zlib
 from array import array
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, Self
 
@@ -103,14 +103,14 @@ def _record(op: int, body: bytes) -> bytes:
     return _REC_HEAD.pack(op, len(body)) + body
 
 
-def _compressor(compression: str | None, level: int | None):
+def _compressor(compression: str | None, level: int | None) -> tuple[str, Callable[[bytes], bytes] | None]:
     if compression in (None, "", "none"):
         return "", None
     if compression == "zstd":
         try:
             from compression import zstd  # type: ignore[import-not-found]  # Python >= 3.14
         except ImportError:
-            from backports import zstd  # type: ignore[import-not-found,no-redef]
+            from backports import zstd  # type: ignore[import-not-found,no-redef,unused-ignore]
         lvl = 1 if level is None else level
         return "zstd", lambda data: zstd.compress(data, level=lvl)
     if compression == "lz4":
@@ -171,7 +171,7 @@ class McapFileWriter:
 
     def _new_chunk(self) -> None:
         self._buf = bytearray()
-        self._idx: dict[int, array] = {}
+        self._idx: dict[int, array[int]] = {}
         self._unsorted: set[int] = set()
         self._cmin = INT64_MAX
         self._cmax = -1

@@ -1,0 +1,21 @@
+"""Static checks, run by the suite (and so by CI): mypy --strict on the packages pyproject.toml
+names (spacecraft_sim/bag: the bag format others build on), so the shipped py.typed is a kept
+promise there."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_mypy_strict_is_clean(tmp_path):
+    pytest.importorskip("mypy")
+    res = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "cache")],
+                         cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "Success: no issues found" in res.stdout
