@@ -202,8 +202,14 @@ def _si_tree(value: Any, path: str, depth: int = 0) -> Any:
         return [_si_tree(v, f"{path}[{i}]", depth + 1) for i, v in enumerate(value)]
     if isinstance(value, str) and value and (value[0].isdigit() or value[0] in "+-."):
         try:
-            magnitude = quantity(value).to_base_units().magnitude
-            return float(magnitude)
+            q = quantity(value)
+            dims = dict(q.dimensionality)
+            if dims not in ({}, {"[length]": 1}):
+                raise ScenarioError(path, f"{show(value)} is neither a length nor an angle (surface sizes take "
+                                    "a length unit, e.g. '0.8 m' or '2.6 ft'; angles 'deg' or 'rad')")
+            return float(q.to_base_units().magnitude)
+        except ScenarioError:
+            raise
         except UnitError as exc:
             raise ScenarioError(path, str(exc)) from None
         except OverflowError:

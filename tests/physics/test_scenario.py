@@ -164,3 +164,18 @@ def test_the_readme_table_is_what_the_validator_says():
         with pytest.raises(sc.ScenarioError) as info:
             sc.from_dict(mutate(r_field, r_value))
         assert str(info.value) == error
+
+
+@pytest.mark.parametrize("written,ok", [("0.8 kg", False), ("3 s", False), ("0.8 m", True), ("80 cm", True)])
+def test_a_surface_size_must_be_a_length(written, ok):
+    """A surface model's sizes take a length unit (or none, in m): '0.8 kg' was once read as 0.8 m."""
+    surfaces = {"parts": [{"type": "cylinder", "radius": written, "length": "1 m", "axis": [0, 1, 0]}]}
+    data = mutate("spacecraft.surfaces", surfaces)
+    if ok:
+        s = sc.from_dict(data)
+        assert s.spacecraft["surfaces"]["parts"][0]["radius"] == pytest.approx(0.8, rel=1e-12)
+    else:
+        with pytest.raises(sc.ScenarioError) as info:
+            sc.from_dict(data)
+        assert info.value.path == "spacecraft.surfaces.parts[0].radius"
+        assert "neither a length nor an angle" in str(info.value)
