@@ -18,6 +18,11 @@
       <type>UDPv4</type>
       <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
       <maxInitialPeersRange>32</maxInitialPeersRange>
+      <!-- 4 MiB socket buffers (Linux's default cap, net.core.[rw]mem_max): a window message is
+           ~130 kB, fragmented over UDP; with the 212 kB default buffers the process-per-node layout
+           stepped at a third of its speed over shared memory, with these at about the same. -->
+      <sendBufferSize>4194304</sendBufferSize>
+      <receiveBufferSize>4194304</receiveBufferSize>
     </transport_descriptor>
   </transport_descriptors>
   <participant profile_name="spacecraft_sim_loopback" is_default_profile="true">
