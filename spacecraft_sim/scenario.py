@@ -350,6 +350,11 @@ CONTROLLER = Section(
         "hysteresis": optional(Q("", lo=0.0, hi=1e6)),
         "q_angle": optional(Q("rad**2/s", lo=0.0, hi=1.0)),
         "q_drift": optional(Q("rad**2/s**3", lo=0.0, hi=1.0)),
+        # large-angle acquisition (control/acquisition.py, docs/magnetic_controller.md section 12)
+        "acquisition": optional(Flag()),
+        "acquisition_enter": optional(Q(lo=0.0, lo_open=True, hi=math.pi, **ANGLE)),
+        "acquisition_exit": optional(Q(lo=0.0, lo_open=True, hi=math.pi, **ANGLE)),
+        "acquisition_time_constant": optional(Q("s", lo=0.0, lo_open=True, hi=1e9)),
     },
     doc="the magnetic attitude controller of seed 002 (kalman), the filterless one (simple), or "
     "none of ours (external: a user's node on /control/dipole)",

@@ -159,6 +159,7 @@ def make_controller(config: ClosedLoopConfig, kind: str = "kalman", step: float 
         "latency_steps": config.latency_steps,
         "spin_axis_body": tuple(config.spin_axis_body),
         "roll_sigma": math.hypot(config.roll_noise, 0.5 * math.radians(0.1)),
+        "magnetometer_sigma": max(config.magnetometer_noise, 1e-9),
     }
     kw.update(config.controller)
     kw.update(overrides)

@@ -10,6 +10,7 @@ from .closed_loop import ClosedLoopConfig, make_controller
 PASS_THROUGH = (
     "spin_time_constant", "pointing_horizon", "pointing_gain", "simple_time_constant", "nutation_time_constant",
     "spin_error_high", "spin_error_low", "hysteresis", "q_angle", "q_drift",
+    "acquisition", "acquisition_enter", "acquisition_exit", "acquisition_time_constant",
 )
 """Scenario ``controller`` keys handed to :class:`~spacecraft_sim.control.magnetic_controller.ControllerParams`."""
 

@@ -45,6 +45,8 @@ from ..constants import MU_EARTH
 from ..orbit import KeplerElements
 from ..torques.magnetic_actuator import MagneticActuator
 from ._vec import cross
+from .acquisition import LargeAngleMode, acquisition_torque, precession_dipole
+from .field_table import FieldTable as _FieldTable
 from .kalman import OrbitGeometry, SpinAxisKalmanFilter
 
 Array = NDArray[np.float64]
@@ -84,6 +86,13 @@ class ControllerParams:
     ``initial_sigma`` (rad, on X and Y), ``initial_drift_sigma`` (rad/s), ``gate`` (NIS).
     ``pointing_sigma_max``: the paper's controller points only once the filter's 1-sigma tilt
     uncertainty ``sqrt(P_XX + P_YY)`` is below this (rad): no commands from an unconverged yaw.
+    Acquisition (large angles, :mod:`~spacecraft_sim.control.acquisition`; ``acquisition=False``
+    turns it off): enter when the vector filter's angle exceeds ``acquisition_enter`` (rad), hand over
+    to the paper's filter and law below ``acquisition_exit``, both only with the estimate's
+    1-sigma error below ``acquisition_sigma_max``; ``acquisition_time_constant`` (s) of the
+    precession law ``T = H theta / tau``; the vector filter's ``acquisition_q_rate`` (rad^2/s),
+    ``magnetometer_sigma`` (T) and ``acquisition_field_error`` (relative error of the on-board
+    field model, added to the magnetometer's noise).
     """
 
     axial_inertia: float
@@ -109,6 +118,14 @@ class ControllerParams:
     pointing_sigma_max: float = math.radians(2.0)
     gate: float | None = 25.0
     field_grid_step: float = 10.0
+    acquisition: bool = True
+    acquisition_enter: float = math.radians(30.0)
+    acquisition_exit: float = math.radians(10.0)
+    acquisition_sigma_max: float = math.radians(3.0)
+    acquisition_time_constant: float = 1500.0
+    acquisition_q_rate: float = 1e-9
+    magnetometer_sigma: float = 1e-7
+    acquisition_field_error: float = 0.02
 
 
 class ModeLogic:
@@ -150,66 +167,6 @@ def _rotate_about(axis: Array, angle: float, v: Array) -> Array:
     """Active rotation of ``v`` by ``angle`` about the unit ``axis`` (Rodrigues)."""
     c, s = math.cos(angle), math.sin(angle)
     return v * c + cross(axis, v) * s + axis * float(axis @ v) * (1.0 - c)
-
-
-class _FieldTable:
-    """The reference field along the orbit on a grid, with the running integral of ``b b^T``
-    (``b = (-B.Q, B.P)``, the in-plane precession direction of an axial dipole on the orbit normal),
-    extended lazily: the Gramian of the minimum-energy law over any window in O(1)."""
-
-    def __init__(self, field: FieldFn, geometry: OrbitGeometry, t0: float, step: float, chunk: float) -> None:
-        self.field, self.geo, self.t0, self.h, self.chunk = (
-            field,
-            geometry,
-            float(t0),
-            float(step),
-            float(chunk),
-        )
-        self.times = np.zeros(0)
-        self.b_eci = np.zeros((0, 3))
-        self.cum = np.zeros((0, 3))  # integrals of b1^2, b1 b2, b2^2 from t0
-        self._extend(self.t0 + chunk)
-
-    def _extend(self, t_end: float) -> None:
-        n_have = self.times.size
-        n_new = math.ceil((t_end - self.t0) / self.h) + 1
-        if n_new <= n_have:
-            return
-        tt = self.t0 + self.h * np.arange(n_have, n_new)
-        b_eci = np.asarray(self.field(tt), dtype=float).reshape(-1, 3)
-        b1 = -(b_eci @ self.geo.Q)
-        b2 = b_eci @ self.geo.P
-        g = np.stack((b1 * b1, b1 * b2, b2 * b2), axis=-1)
-        if n_have == 0:
-            prev_g, start = g[:1], np.zeros(3)
-            inc = np.vstack((np.zeros((1, 3)), 0.5 * self.h * (g[1:] + g[:-1])))
-        else:
-            prev_g, start = self._g_last[None, :], self.cum[-1]
-            inc = 0.5 * self.h * (g + np.vstack((prev_g, g[:-1])))
-        self._g_last = g[-1]
-        self.times = np.concatenate((self.times, tt))
-        self.b_eci = np.vstack((self.b_eci, b_eci))
-        self.cum = np.vstack((self.cum, start + np.cumsum(inc, axis=0)))
-
-    def _index(self, t: float) -> tuple[int, float]:
-        if t > self.times[-1]:
-            self._extend(t + self.chunk)
-        u = (t - self.t0) / self.h
-        i = min(max(math.floor(u), 0), self.times.size - 2)
-        return i, min(max(u - i, 0.0), 1.0)
-
-    def integral(self, t: float) -> Array:
-        i, w = self._index(t)
-        return (1.0 - w) * self.cum[i] + w * self.cum[i + 1]
-
-    def field_at(self, t: float) -> Array:
-        """Reference field (eci, T) at ``t``, linear between grid points."""
-        i, w = self._index(t)
-        return (1.0 - w) * self.b_eci[i] + w * self.b_eci[i + 1]
-
-    def gramian(self, t_a: float, t_b: float) -> Array:
-        g = self.integral(t_b) - self.integral(t_a)
-        return np.array([[g[0], g[1]], [g[1], g[2]]])
 
 
 class _ControllerBase:
@@ -298,6 +255,26 @@ class _ControllerBase:
         self.last.update(extra)
         return m_sat
 
+    def _finish_acquiring(self, m_nut: Array, m_spin: Array, m_point: Array, mode: int,
+                          extra: dict[str, Any]) -> tuple[Array, float, float]:
+        """Saturation in acquisition, by priority: nutation damping, then spin speed, then pointing
+        (whose demand is far beyond the limit at large angles), each scaled into the head-room the
+        others leave on every axis; returns ``(m, alpha_spin, alpha_point)``."""
+        lim = self.actuator.limit
+        m = self.actuator.saturate(m_nut)
+        alphas = []
+        for part in (m_spin, m_point):
+            alpha = 1.0
+            for i in range(3):
+                r = abs(float(part[i]))
+                if r > 0.0:
+                    alpha = min(alpha, max(0.0, lim[i] - abs(float(m[i]))) / r)
+            m = self.actuator.saturate(m + alpha * part)
+            alphas.append(alpha)
+        self.last = {"mode": mode, "m_unsaturated": m_nut + m_spin + m_point, "m": m, "scale": alphas[1]}
+        self.last.update(extra)
+        return m, alphas[0], alphas[1]
+
     @staticmethod
     def _roll(measurements: Mapping[str, Any]) -> float | None:
         r = measurements.get("roll")
@@ -338,6 +315,7 @@ class SpinnerMagneticController(_ControllerBase):
         # over [t_{k-1}, t_k)
         self._torques: deque = deque(np.zeros(3) for _ in range(params.latency_steps + 2))
         self._h_last = params.axial_inertia * params.nominal_spin_rate
+        self.large = LargeAngleMode(params, t0)  # acquisition.py: runs throughout, points at large angles
 
     def _init_filter(self, t: float, roll: float | None) -> None:
         p = self.p
@@ -355,17 +333,36 @@ class SpinnerMagneticController(_ControllerBase):
             gate=p.gate,
         )
 
+    def _handover(self, t: float) -> None:
+        """The paper's filter started from the vector filter's estimate when acquisition ends."""
+        p = self.p
+        x0, p0 = self.large.filter_start(self.geometry.orbit_axes(float(self.geometry.true_anomaly(t))),
+                                         p.initial_drift_sigma)
+        self.kf = SpinAxisKalmanFilter(self.geometry, t, x0, p0, roll_sigma=p.roll_sigma, q_angle=p.q_angle,
+                                       q_drift=p.q_drift, gate=p.gate)
+
     def step(self, t: float, measurements: Mapping[str, Any]) -> Array:
         p = self.p
         roll = self._roll(measurements)
         b_body = np.asarray(measurements["b_body"], dtype=float)
         omega = np.asarray(measurements["omega_body"], dtype=float)
 
+        # 0. large angles: the vector filter, and the pointing side of the modes
+        acquiring = handed_over = False
+        if p.acquisition:
+            z_o = -self.geometry.orbit_axes(float(self.geometry.true_anomaly(t)))[0] if roll is not None else None
+            acquiring, handed_over = self.large.observe(t, roll, z_o, b_body, omega, self.s_body,
+                                                        self.table.field_at(t), self._h_last, self.geometry.W)
+            if handed_over:
+                self._handover(t)
+
         # 1. filter: propagate with the torque that acted over the last interval, then update
         applied_t = self._torques.popleft()
         if self.kf is None:
             self._init_filter(t, roll)
             upd = None
+        elif acquiring or handed_over:
+            upd = None  # not run at large angles (its linearisation holds for small ones only)
         else:
             dt = t - self.kf.t
             du = applied_t * dt / self._h_last
@@ -399,26 +396,38 @@ class SpinnerMagneticController(_ControllerBase):
         bxs_eci = cross(s_eci, b_eci)  # s x B: precession direction per unit axial dipole
         b_vec = np.array([bxs_eci @ self.geometry.P, bxs_eci @ self.geometry.Q])
         m_s = 0.0
+        m_point = np.zeros(3)
+        m_point_eci = None
         converged = math.sqrt(kf.P[0, 0] + kf.P[1, 1]) < p.pointing_sigma_max
-        if mode != MODE_SPIN and converged:
+        if acquiring:
+            # precession law toward the orbit normal, in every spin mode (acquisition.py)
+            s_eci = self.large.vf.axis
+            torque, _theta = acquisition_torque(s_eci, self.geometry.W, h, p.acquisition_time_constant,
+                                                self.geometry.P)
+            m_point, m_point_eci = precession_dipole(torque, b_eci, s_eci, b_pred, self.s_body)
+            m_s = float(m_point @ self.s_body)
+        elif mode != MODE_SPIN and converged:
             g = self.table.gramian(t_app, t_app + self.horizon)
             g = g + 1e-6 * np.trace(g) * np.eye(2) + 1e-40 * np.eye(2)
             e = kf.inertial_error()
             d = kf.inertial_drift()
             target = p.pointing_gain * e + self.horizon * d
             m_s = -h * float(b_vec @ np.linalg.solve(g, target))
-        m_sat = self._finish(
-            m_nut,
-            m_s * self.s_body + m_spin,
-            mode,
-            {"m_point": m_s, "m_spin": m_spin, "m_nutation": m_nut, "filter_update": upd},
-        )
+        extra = {"m_point": m_s, "m_spin": m_spin, "m_nutation": m_nut, "filter_update": upd, "acquiring": acquiring}
+        if acquiring:
+            m_sat, a_spin, a_point = self._finish_acquiring(m_nut, m_spin, m_point, mode, extra)
+        else:
+            m_sat = self._finish(m_nut, m_s * self.s_body + m_spin, mode, extra)
 
         # 4. the torque this command will produce, in eci, for the filter (nutation part left out:
         #    it averages out over a nutation period); same saturation factor as the command
         scale = self.last["scale"]
-        m_eci = scale * (m_s * s_eci + k_spin * cross(b_eci, s_eci))
+        if m_point_eci is not None:
+            m_eci = a_point * m_point_eci + a_spin * k_spin * cross(b_eci, s_eci)
+        else:
+            m_eci = scale * (m_s * s_eci + k_spin * cross(b_eci, s_eci))
         torque_eci = cross(m_eci, b_eci)
+        self.large.intents.append(torque_eci)
         # in the orbit frame at the start of the interval it acts over (the filter's time when it
         # propagates across that interval)
         self._torques.append(_orbit_at(self.geometry, torque_eci, t_app - 0.5 * p.control_step))
