@@ -32,6 +32,10 @@ NODE_MODULES = {
     "plant_windowed": "plant_windowed",  # the plant of plant.exchange: stages (node name "plant")
     "plant_tether": "plant_tether",  # seed 001's tether plant (kind: tether; node name "plant")
     "controller_tether": "controller_tether",  # its tension controller (node name "controller")
+    "plant_agena": "plant_agena",  # seed 002's Agena with CMGs (kind: agena; node name "plant")
+    "controller_agena": "controller_agena",  # its compensation controller (node name "controller")
+    **{f"agena_torque_{s}": f"agena_torque_{s}" for s in ("aerodynamic", "solar_series", "residual_magnetic")},
+    **{f"agena_sensor_{s}": f"agena_sensor_{s}" for s in ("horizon", "gimbals", "sun_yaw")},
     "recorder": "recorder",
     "foxglove_bridge": "foxglove_bridge",  # the live view (msgs_doc/foxglove.md)
     "torque_residual_magnetic": "torque_residual_magnetic",
@@ -56,9 +60,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, help="simulated seconds (overrides the scenario)")
     run.add_argument("--layout", choices=("single", "multi"), default="single",
                      help="single: all nodes in one process (default); multi: one process per node")
-    run.add_argument("--controller", choices=("kalman", "simple", "external"),
+    run.add_argument("--controller", choices=("kalman", "simple", "external", "compensation", "none"),
                      help="override the scenario's controller; external: run without ours and wait for "
-                     "commands on /control/dipole (msgs_doc/topics/control_dipole.md)")
+                     "commands on /control/dipole (msgs_doc/topics/control_dipole.md); compensation, none: "
+                     "an Agena scenario's (kind: agena; none is the uncompensated baseline)")
     run.add_argument("--no-bag", action="store_true", help="run without recording")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.add_argument("--domain-id", type=_domain_id, metavar="N",
@@ -127,6 +132,17 @@ def _parser() -> argparse.ArgumentParser:
         rp = sub.add_parser(f"{kind}-report", help=f"seed 001 {kind} bags: {what}")
         rp.add_argument("bags", nargs="+", help=f"bag folders of {kind} runs")
         rp.add_argument("--plot-dir", metavar="DIR", help="where the figures go (default: beside each bag)")
+    ar = sub.add_parser("agena-report", help="seed 002 Agena bags: libration amplitudes before and after the "
+                        "magnetic compensation, the small-angle eigenvalues, wall time, and Figs. 3-4",
+                        description="Half peak-to-peak and max of roll, pitch, yaw and the gimbal angles over "
+                        "orbits 3-30 counted from the data orbit's start (controller.data_start), the "
+                        "small-angle eigenvalues (hand and numerical Jacobian), the wall time and real-time "
+                        "factor from /plant/wall_clock, and a figure of the angles against orbits.")
+    ar.add_argument("bag", help="bag folder of an Agena run (kind: agena), e.g. the compensated one")
+    ar.add_argument("bag_before", nargs="?", metavar="BAG_BEFORE",
+                    help="bag folder of the same craft without compensation (--controller none): the report "
+                    "then compares the two and gives the cut (before / after) per angle")
+    ar.add_argument("--plot-dir", metavar="DIR", help="where the figure goes (default: beside BAG)")
     b = sub.add_parser("bag", help="bag tools")
     bsub = b.add_subparsers(dest="bag_command", required=True)
     c = bsub.add_parser(
@@ -357,6 +373,8 @@ def _main(argv: list[str] | None = None) -> int:
                 f"waiting up to {scenario.plant['input_timeout']:g} s per step for an external controller on "
                 + ("/control/tension (ROS domain: see below; msgs_doc/topics/tether.md)"
                    if getattr(scenario, "kind", "") == "tether" else
+                   "/control/gimbal_torque and /control/dipole (ROS domain: see below; msgs_doc/topics/agena.md)"
+                   if getattr(scenario, "kind", "") == "agena" else
                    "/control/dipole (ROS domain: see below; msgs_doc/topics/control_dipole.md)"),
                 file=sys.stderr, flush=True,
             )
@@ -418,6 +436,8 @@ def _main(argv: list[str] | None = None) -> int:
 
         _end_start_up()
         return _campaign_main(args)
+    if args.command == "agena-report":
+        return _agena_report(args.bag, args.bag_before, args.plot_dir)
     if args.command in ("electromagnet-report", "tether-report"):
         return _seed001_report(args.command.split("-")[0], args.bags, args.plot_dir)
     if args.command == "deviations":
@@ -484,6 +504,29 @@ def _seed001_report(kind: str, bags: list[str], plot_dir: str | None) -> int:
         figure.parent.mkdir(parents=True, exist_ok=True)
         plot(report, figure, s.description or s.name)
         print(f"{text}figure: {figure}\n")
+    return 0
+
+
+def _agena_report(bag: str, before: str | None, plot_dir: str | None) -> int:
+    """Seed 002's Agena report (``spacecraft_sim.analysis.agena``): text on stdout, one figure."""
+    from spacecraft_sim.analysis import agena
+
+    _end_start_up()
+    try:
+        after = agena.read_agena_bag(bag)
+        base = agena.read_agena_bag(before) if before else None
+        text = agena.report_text(after, base)
+    except ValueError as exc:  # names the bag
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"error: {exc.filename or bag}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    path = Path(bag).resolve()
+    figure = (Path(plot_dir) if plot_dir else path.parent) / f"{path.name}-librations.png"
+    figure.parent.mkdir(parents=True, exist_ok=True)
+    agena.plot(after, base, figure, after.scenario.description or after.scenario.name)
+    print(f"{text}figure: {figure}")
     return 0
 
 

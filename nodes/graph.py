@@ -118,6 +118,10 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         from .graph_tether import tether_graph
 
         return tether_graph(scenario, bag)  # type: ignore[arg-type]
+    if getattr(scenario, "kind", "") == "agena":  # seed 002's Agena with CMGs: a graph of its own
+        from .graph_agena import agena_graph
+
+        return agena_graph(scenario, bag)  # type: ignore[arg-type]
     el = orbit_elements(scenario.orbit)
     env = scenario.environment
     mu = scenario.orbit["gravitational_parameter"]
@@ -264,6 +268,10 @@ def add_foxglove_bridge(specs: list[NodeSpec], scenario: Scenario, port: int, pe
         from .graph_tether import recorded_topics as tether_topics
 
         recorded = tether_topics(scenario)  # type: ignore[arg-type]
+    elif getattr(scenario, "kind", "") == "agena":
+        from .graph_agena import recorded_topics as agena_topics
+
+        recorded = agena_topics(scenario)  # type: ignore[arg-type]
     else:
         recorded = recorded_topics(scenario)
     window_topics = {topics.PLANT_TRAJECTORY, topics.ENV_STAGES, *(topics.torque_stages(s) for s in scenario.torques)}

@@ -27,6 +27,10 @@ EXTERNAL_CONTROLLER = "external_controller"
 def external_controller_params(scenario: Scenario) -> dict[str, Any]:
     """The run's configuration an external controller needs, SI (msgs_doc/README.md, "Configuration
     of an external node"): steps, the actuator, the target, the body, and each sensor's sampling."""
+    if getattr(scenario, "kind", "") == "agena":  # seed 002's Agena: its own configuration
+        from .graph_agena import external_controller_params as agena_params
+
+        return agena_params(scenario)  # type: ignore[arg-type]
     el = orbit_elements(scenario.orbit)
     mu = scenario.orbit["gravitational_parameter"]
     r, v = elements_to_state(el, mu)

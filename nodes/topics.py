@@ -54,3 +54,18 @@ TETHER_STATE = "/tether/state"
 TETHER_STATE_TYPE = "sensor_msgs/msg/JointState"
 TENSION_COMMAND = "/control/tension"
 TENSION_COMMAND_TYPE = "geometry_msgs/msg/WrenchStamped"
+
+# Seed 002's Agena graph (kind: agena; msgs_doc/topics/agena.md)
+ORBIT_ATTITUDE = "/plant/orbit_attitude"
+ORBIT_ATTITUDE_TYPE = "nav_msgs/msg/Odometry"
+GIMBALS = "/plant/gimbals"
+GIMBALS_TYPE = "sensor_msgs/msg/JointState"
+WALL_CLOCK = "/plant/wall_clock"
+WALL_CLOCK_TYPE = "sensor_msgs/msg/TimeReference"
+GIMBAL_TORQUE_COMMAND = "/control/gimbal_torque"
+GIMBAL_TORQUE_COMMAND_TYPE = "sensor_msgs/msg/JointState"
+AGENA_SENSOR_TYPES = {
+    "horizon": "geometry_msgs/msg/Vector3Stamped",
+    "gimbals": "sensor_msgs/msg/JointState",
+    "sun_yaw": "geometry_msgs/msg/Vector3Stamped",
+}

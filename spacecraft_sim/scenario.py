@@ -487,6 +487,10 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
         from .scenario_tether import from_dict as tether_from_dict
 
         return tether_from_dict(data, source_text=source_text, path=path)  # type: ignore[return-value]
+    if isinstance(data, dict) and data.get("kind") == "agena":  # seed 002's Agena with CMGs: its own graph
+        from .scenario_agena import from_dict as agena_from_dict
+
+        return agena_from_dict(data, source_text=source_text, path=path)  # type: ignore[return-value]
     d = TOP.parse("", data)
     _check_seed001(d)
     _check_epoch(d["epoch"], d["duration"], d["environment"]["magnetic_field"])

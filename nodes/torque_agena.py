@@ -1,0 +1,77 @@
+"""The Agena graph's torque nodes (seed 002, ``kind: agena``): one environment torque each, at every
+exchange step, from the library's pure functions (:class:`spacecraft_sim.agena.simulate.AgenaTorques`).
+
+* ``torque_aerodynamic``: ``1/2 C_D rho V^2 (a x u)`` from the area moments, Harris-Priester air
+  with its diurnal bulge; input ``/plant/orbit_attitude``.
+* ``torque_solar_series``: Table 2-3's open-loop Fourier series in orbit time; input ``/clock`` only.
+* ``torque_residual_magnetic``: ``(m_residual + m_compensating) x B`` with the compensating moment
+  commanded on ``/control/dipole`` (the magnetic actuator); inputs ``/plant/orbit_attitude`` and
+  ``/control/dipole`` stamped ``t_k``.
+
+Each publishes ``/torque/<source>`` (``geometry_msgs/WrenchStamped``, frame ``body``, N m) stamped
+``t_k`` once it holds its inputs stamped ``t_k`` (``msgs_doc/topics/agena.md``).
+Parameters: ``scenario_text`` (the runner passes it) or ``scenario`` (a path).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from geometry_msgs.msg import Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+
+from spacecraft_sim.agena.simulate import AgenaTorques
+from spacecraft_sim.scenario import load, loads
+
+from . import topics
+from .common import DATA_QOS, SimNode, StampedInputs, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
+
+DEFAULTS: dict[str, Any] = {"scenario": "", "scenario_text": ""}
+INPUTS = {
+    "aerodynamic": (topics.ORBIT_ATTITUDE,),
+    "solar_series": (topics.CLOCK,),
+    "residual_magnetic": (topics.ORBIT_ATTITUDE, topics.DIPOLE_COMMAND),
+}
+_TYPES = {topics.ORBIT_ATTITUDE: Odometry, topics.CLOCK: Clock, topics.DIPOLE_COMMAND: Vector3Stamped}
+
+
+def scenario_of(node: SimNode) -> Any:
+    text = node.param("scenario_text")
+    return loads(text) if text else load(node.param("scenario"))
+
+
+class AgenaTorqueNode(SimNode):
+    source = ""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(f"torque_{self.source}", DEFAULTS, **kwargs)
+        self.model = AgenaTorques(scenario_of(self), self.source)
+        self.pub = self.create_publisher(WrenchStamped, topics.torque(self.source), DATA_QOS)
+        self.inputs = StampedInputs(INPUTS[self.source])
+        for topic in INPUTS[self.source]:
+            self.create_subscription(_TYPES[topic], topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
+
+    def on_input(self, topic: str, msg: Any) -> None:
+        t_ns = stamp_ns(msg.clock if topic == topics.CLOCK else msg.header.stamp)
+        self.inputs.add(topic, t_ns, msg)
+        for t, msgs in self.inputs.complete():
+            q = quat_from_msg(msgs[topics.ORBIT_ATTITUDE].pose.pose.orientation) if topics.ORBIT_ATTITUDE in msgs else None
+            dipole = vec(msgs[topics.DIPOLE_COMMAND].vector) if topics.DIPOLE_COMMAND in msgs else None
+            out = WrenchStamped()
+            set_stamp(out.header.stamp, t)
+            out.header.frame_id = "body"
+            set_vec(out.wrench.torque, self.model.torque(t, q, dipole))
+            self.send(self.pub, out)
+
+
+class AerodynamicNode(AgenaTorqueNode):
+    source = "aerodynamic"
+
+
+class SolarSeriesNode(AgenaTorqueNode):
+    source = "solar_series"
+
+
+class ResidualMagneticNode(AgenaTorqueNode):
+    source = "residual_magnetic"
