@@ -116,10 +116,15 @@ def test_a_state_that_stops_being_finite_stops_the_run(exchange):
     from spacecraft_sim import scenario as sc
     from spacecraft_sim.simulate import simulate
 
+    import dataclasses
+    import math
+
     arrs = sc.load(Path(__file__).resolve().parents[2] / "scenarios" / "arrs.yaml")
-    initial = dict(arrs.raw["spacecraft"]["initial"], spin_rate="1e5 rpm")
-    s = arrs.with_overrides(duration="10 min", spacecraft=dict(arrs.raw["spacecraft"], initial=initial),
-                            plant=dict(arrs.raw["plant"], exchange=exchange),
+    s = arrs.with_overrides(duration="10 min", plant=dict(arrs.raw["plant"], exchange=exchange),
                             step="0.1 s" if exchange == "held" else "60 s")
+    # 1e5 rpm: the validator refuses it (tests/physics/test_scenario_limits.py); built past it, as a
+    # script may, the plant must still stop at the first non-finite state
+    craft = dict(s.spacecraft, initial=dict(s.spacecraft["initial"], spin_rate=1e5 * 2 * math.pi / 60))
+    s = dataclasses.replace(s, spacecraft=craft)
     with np.errstate(over="ignore", invalid="ignore"), pytest.raises(FloatingPointError, match=r"stopped being finite at t = .*\(shorten integration_step\)"):
         simulate(s, sources=["gravity_gradient"])
