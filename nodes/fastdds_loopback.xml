@@ -28,6 +28,14 @@
   <participant profile_name="spacecraft_sim_loopback" is_default_profile="true">
     <rtps>
       <builtin>
+        <!-- Unicast discovery has no multicast to fall back on: 20 initial announcements 0.1 s apart
+             and one every 0.5 s after (default: 5, then every 3 s).  With the defaults a
+             process-per-node run of 60 s sometimes ended before the recorder had discovered
+             one of the torque nodes (1 run in 3, measured; 0 in 8 with these). -->
+        <discovery_config>
+          <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          <initialAnnouncements><count>20</count><period><sec>0</sec><nanosec>100000000</nanosec></period></initialAnnouncements>
+        </discovery_config>
         <metatrafficUnicastLocatorList>
           <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
         </metatrafficUnicastLocatorList>
