@@ -16,7 +16,7 @@ error e = w_y - w0 asks for the torque T = -(I_a / tau) e along +y, made with th
 transverse dipole m = T (B x s) / |B x s|^2, clipped to max_dipole per axis.  From the run's
 params file it reads step_ns, end_ns, nominal_spin_rate, max_dipole, inertia and spin_axis_body;
 time_constant (s) is its own.  It commands every step up to end_ns and exits by itself when the
-run is over: /clock has no publisher any more (the end-of-run signal).
+run is over: neither /clock nor /recorder/progress has a publisher any more (the end-of-run signal).
 """
 
 import sys
@@ -56,9 +56,10 @@ class SpinHoldController(Node):
         self.create_timer(0.5, self.watch_for_the_end)
 
     def watch_for_the_end(self):
-        """The end-of-run signal: /clock had a publisher and has none any more."""
-        if self.count_publishers("/clock"):
-            self.clock_seen = True
+        """The end-of-run signal: /clock had a publisher, and neither it nor /recorder/progress has
+        one any more (the plant and the recorder have exited)."""
+        if self.count_publishers("/clock") or self.count_publishers("/recorder/progress"):
+            self.clock_seen = self.clock_seen or bool(self.count_publishers("/clock"))
         elif self.clock_seen:
             self.done = True
 

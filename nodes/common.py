@@ -14,6 +14,7 @@ from spacecraft_sim.bag.qos import qos_profile_dict
 
 from . import topics
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+from rosgraph_msgs.msg import Clock
 
 DEPTH = 200
 """History depth of every data topic.  The plant runs at most ``RECORDER_WINDOW`` steps ahead of
@@ -93,11 +94,14 @@ class SimNode(Node):
             self.create_timer(END_WATCH_S, self._watch_for_the_end)
 
     def _watch_for_the_end(self) -> None:
-        """The end-of-run signal (msgs_doc/README.md): once ``/clock`` has had a publisher, its
-        having none any more means the plant has exited -- the run is over, this node finishes
-        (exit 0), also when it was started by hand or by another program."""
-        if self.count_publishers(topics.CLOCK):
-            self._clock_seen = True
+        """The end-of-run signal (msgs_doc/README.md): once ``/clock`` has had a publisher, neither it
+        nor ``/recorder/progress`` having one any more means the plant and the recorder have
+        exited -- the run is over, this node finishes (exit 0), also when it was started by hand
+        or by another program.  Waiting for the recorder too keeps a node's transient-local
+        history alive until the bag has it (the plant may finish before the recorder has matched
+        every publisher)."""
+        if self.count_publishers(topics.CLOCK) or self.count_publishers(topics.RECORDER_PROGRESS):
+            self._clock_seen = self._clock_seen or bool(self.count_publishers(topics.CLOCK))
         elif self._clock_seen and not self.finished and self.failure is None:
             self.finished = True
 
@@ -120,10 +124,12 @@ class SimNode(Node):
 
 
 class PlantBase(SimNode):
-    """What both plant nodes share (the per-step ``plant`` and the windowed ``plant_windowed``):
-    start-up waits at most ``startup_timeout`` for every consumer and producer to match
-    (:meth:`waiting_for`), then :meth:`begin` steps; afterwards a step's inputs missing for
-    ``input_timeout`` stop the run with :meth:`describe_stall`.  The first exchange is still
+    """What every plant node shares (the per-step ``plant``, the windowed ``plant_windowed``, the
+    tether's and the Agena's): start-up waits at most ``startup_timeout`` for every consumer and
+    producer to match (:meth:`waiting_for`), then :meth:`begin` steps; afterwards a step's inputs
+    missing for ``input_timeout`` stop the run with :meth:`describe_stall`.  With
+    ``wait_for_recorder`` the plant follows ``/recorder/progress`` and holds back while
+    :meth:`held_by_recorder`; each acknowledgement resumes it through :meth:`on_tick`.  The first exchange is still
     start-up: a publisher that the plant sees may not yet see the plant (discovery is per side),
     and its ``t = 0`` sample arrives once it does."""
 
@@ -137,7 +143,24 @@ class PlantBase(SimNode):
         self.created = self.last_progress = time.monotonic()
         self.wall_start = self.wall_end = 0.0
         self.largest_torque: dict[str, float] = {}
+        self.wait_for_recorder = bool(self.param("wait_for_recorder"))
+        self.recorded_ns = -1
+        if self.wait_for_recorder:
+            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
         self.create_timer(0.05, self.tick)
+
+    def on_progress(self, msg: Clock) -> None:
+        self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
+        if self.started:
+            self.on_tick()
+
+    def held_by_recorder(self, ahead_ns: int) -> bool:
+        """The recorder has not acknowledged up to ``ahead_ns`` before the plant's time."""
+        return self.wait_for_recorder and self.recorded_ns < self.t_ns - ahead_ns
+
+    def recorder_stall(self) -> str:
+        return (f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder', "
+                "or a topic whose publisher has not reached it)")
 
     def note_torque(self, source: str, magnitude: float) -> None:
         """Keep the largest torque magnitude of each source (N m), for the run's summary."""

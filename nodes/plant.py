@@ -65,7 +65,6 @@ class PlantNode(PlantBase):
         self.held_inputs = [s for s in all_sources if s in HELD_INPUT_SOURCES]
         self.min_clock_subs = int(p("min_clock_subscribers"))
         self.min_state_subs = int(p("min_state_subscribers"))
-        self.wait_for_recorder = bool(p("wait_for_recorder"))
 
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
         self.state_pub = self.create_publisher(Odometry, topics.STATE, DATA_QOS)
@@ -81,9 +80,6 @@ class PlantNode(PlantBase):
         if self.held_inputs:
             self.dipole_sub = self.create_subscription(Vector3Stamped, topics.APPLIED_DIPOLE, self.on_dipole, DATA_QOS)
             self.field_sub = self.create_subscription(MagneticField, topics.MAGNETIC_FIELD, self.on_field, DATA_QOS)
-        self.recorded_ns = -1
-        if self.wait_for_recorder:
-            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
         self.env_probe = p("environment_probe")
         self.env_seen_ns = -1
         if self.env_probe:
@@ -116,6 +112,9 @@ class PlantNode(PlantBase):
         self.publish_state()
         self.try_advance()
 
+    def on_tick(self) -> None:
+        self.try_advance()
+
     def describe_stall(self, timeout: float) -> str:
         have = self.torques.get(self.t_ns, {})
         silent = [s for s in self.sources if s not in have]
@@ -138,10 +137,7 @@ class PlantNode(PlantBase):
             names = ", ".join(f"'torque_{s}' ({topics.torque(s)})" for s in silent)
             return f"no torque for t = {t:.3f} s within {timeout:g} s from node(s) {names}"
         if self.wait_for_recorder:
-            return (
-                f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder', "
-                "or a lock-stepped topic whose publisher has not reached it)"
-            )
+            return self.recorder_stall()
         return f"stalled at t = {t:.3f} s"
 
     # --- inputs -------------------------------------------------------------------------------
@@ -165,10 +161,6 @@ class PlantNode(PlantBase):
             self.fields[t_ns] = vec(msg.magnetic_field)
             self.try_advance()
 
-    def on_progress(self, msg: Clock) -> None:
-        self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
-        self.try_advance()
-
     def on_command_probe(self, msg: Any) -> None:
         self.command_seen_ns = max(self.command_seen_ns, stamp_ns(msg.header.stamp))
 
@@ -185,7 +177,7 @@ class PlantNode(PlantBase):
                 self.finished = True
                 self.wall_end = time.monotonic()
                 return
-            if self.wait_for_recorder and self.recorded_ns < self.t_ns - RECORDER_WINDOW * self.step_ns:
+            if self.held_by_recorder(RECORDER_WINDOW * self.step_ns):
                 return
             held = None
             if self.held_inputs:

@@ -61,7 +61,6 @@ class AgenaPlantNode(PlantBase):
         self.min_attitude_subs = int(p("min_attitude_subscribers"))
         self.min_gimbal_subs = int(p("min_gimbal_subscribers"))
         self.wait_for_controller = bool(p("wait_for_controller"))
-        self.wait_for_recorder = bool(p("wait_for_recorder"))
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
         self.state_pub = self.create_publisher(Odometry, topics.STATE, DATA_QOS)
         self.attitude_pub = self.create_publisher(Odometry, topics.ORBIT_ATTITUDE, DATA_QOS)
@@ -74,9 +73,6 @@ class AgenaPlantNode(PlantBase):
         }
         self.commands: dict[int, np.ndarray] = {}
         self.command_sub = self.create_subscription(JointState, topics.GIMBAL_TORQUE_COMMAND, self.on_command, DATA_QOS)
-        self.recorded_ns = -1
-        if self.wait_for_recorder:
-            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
 
     def physics(self) -> dict[str, Any]:
         return {}  # the rigid-body summary (spin axis, rpm) does not apply; agena-report reads the bag
@@ -115,7 +111,7 @@ class AgenaPlantNode(PlantBase):
             return (f"no {topics.GIMBAL_TORQUE_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller "
                     "is silent (node 'controller', or your external controller: see msgs_doc/topics/agena.md)")
         if self.wait_for_recorder:
-            return f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder')"
+            return self.recorder_stall()
         return f"stalled at t = {t:.3f} s"
 
     def on_torque(self, source: str, msg: WrenchStamped) -> None:
@@ -136,10 +132,6 @@ class AgenaPlantNode(PlantBase):
         self.commands[t_ns] = np.array(msg.effort, dtype=float)
         self.try_advance()
 
-    def on_progress(self, msg: Clock) -> None:
-        self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
-        self.try_advance()
-
     def try_advance(self) -> None:
         while self.started and not self.finished and not self.failure:
             have = self.torques.get(self.t_ns, {})
@@ -149,7 +141,7 @@ class AgenaPlantNode(PlantBase):
                 self.finished = True
                 self.wall_end = time.monotonic()
                 return
-            if self.wait_for_recorder and self.recorded_ns < self.t_ns - RECORDER_WINDOW * self.step_ns:
+            if self.held_by_recorder(RECORDER_WINDOW * self.step_ns):
                 return
             try:
                 self.plant.advance(self.torques.pop(self.t_ns, {}), self.commands.pop(self.t_ns))

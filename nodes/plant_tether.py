@@ -50,14 +50,10 @@ class TetherPlantNode(PlantBase):
         self.min_clock_subs = int(p("min_clock_subscribers"))
         self.min_state_subs = int(p("min_state_subscribers"))
         self.wait_for_controller = bool(p("wait_for_controller"))
-        self.wait_for_recorder = bool(p("wait_for_recorder"))
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
         self.state_pub = self.create_publisher(JointState, topics.TETHER_STATE, DATA_QOS)
         self.commands: dict[int, float] = {}
         self.command_sub = self.create_subscription(WrenchStamped, topics.TENSION_COMMAND, self.on_command, DATA_QOS)
-        self.recorded_ns = -1
-        if self.wait_for_recorder:
-            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
 
     def waiting_for(self) -> list[str]:
         missing = []
@@ -83,7 +79,7 @@ class TetherPlantNode(PlantBase):
             return (f"no {topics.TENSION_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller is "
                     "silent (node 'controller', or your external controller: see msgs_doc/topics/tether.md)")
         if self.wait_for_recorder:
-            return (f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder')")
+            return self.recorder_stall()
         return f"stalled at t = {t:.3f} s"
 
     def on_command(self, msg: WrenchStamped) -> None:
@@ -91,10 +87,6 @@ class TetherPlantNode(PlantBase):
         if t_ns >= self.t_ns:
             self.commands[t_ns] = float(msg.wrench.force.x)
             self.try_advance()
-
-    def on_progress(self, msg: Clock) -> None:
-        self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
-        self.try_advance()
 
     def try_advance(self) -> None:
         while self.started and not self.finished and not self.failure:
@@ -104,7 +96,7 @@ class TetherPlantNode(PlantBase):
                 self.finished = True
                 self.wall_end = time.monotonic()
                 return
-            if self.wait_for_recorder and self.recorded_ns < self.t_ns - RECORDER_WINDOW * self.step_ns:
+            if self.held_by_recorder(RECORDER_WINDOW * self.step_ns):
                 return
             try:
                 self.plant.advance(self.commands.pop(self.t_ns))

@@ -24,7 +24,7 @@ from std_msgs.msg import Float64MultiArray
 from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
 from . import topics
-from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class, set_stamp, stamp_ns
+from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class, set_stamp
 from .main import run_node
 from .windows import pack, unpack
 
@@ -60,7 +60,6 @@ class WindowedPlantNode(PlantBase):
                                    int(p("window_steps")), float(p("tolerance")))
         self.sources = sorted(s for s in p("torque_sources") if s)
         self.min_stage_subs = int(p("min_stage_subscribers"))
-        self.wait_for_recorder = bool(p("wait_for_recorder"))
         self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
         self.stages_pub = self.create_publisher(Float64MultiArray, topics.PLANT_STAGES, DATA_QOS)
         self.trajectory_pub = self.create_publisher(Float64MultiArray, topics.PLANT_TRAJECTORY, DATA_QOS)
@@ -69,9 +68,6 @@ class WindowedPlantNode(PlantBase):
                                         DATA_QOS)
             for s in self.sources
         }
-        self.recorded_ns = -1
-        if self.wait_for_recorder:
-            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
         self.env_seen_ns = -1
         self.env_sub = self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_probe, DATA_QOS)
         self.min_trajectory_subs = int(p("min_trajectory_subscribers"))
@@ -119,8 +115,7 @@ class WindowedPlantNode(PlantBase):
             names = ", ".join(f"'torque_{s}' ({topics.torque_stages(s)})" for s in silent)
             return f"no torque for the window at t = {t:.3f} s (pass {self.plant.passes}) within {timeout:g} s from node(s) {names}"
         if self.wait_for_recorder:
-            return (f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder', "
-                    "or a topic whose publisher has not reached it)")
+            return self.recorder_stall()
         return f"stalled at t = {t:.3f} s"
 
     # --- inputs -------------------------------------------------------------------------------
@@ -131,12 +126,6 @@ class WindowedPlantNode(PlantBase):
         self.answers[source] = w.rows
         self.advance()
 
-    def on_progress(self, msg: Clock) -> None:
-        self.recorded_ns = max(self.recorded_ns, stamp_ns(msg.clock))
-        if self.started and self.steps < 0:
-            self.next_window()
-            self.advance()
-
     def on_env_probe(self, msg: Float64MultiArray) -> None:
         self.env_seen_ns = max(self.env_seen_ns, unpack(msg).t0_ns)
 
@@ -146,7 +135,7 @@ class WindowedPlantNode(PlantBase):
         done = self.plant.steps_done
         steps = min(self.plant.window_steps, self.total - done)
         span = self.plant.window_steps * self.h_ns
-        if self.wait_for_recorder and self.recorded_ns < self.t_ns - RECORDER_WINDOWS * span:
+        if self.held_by_recorder(RECORDER_WINDOWS * span):
             return
         self.steps = steps
         self.plant.begin(steps)
