@@ -146,3 +146,36 @@ def test_missing_external_controller_is_named(tmp_path):
     res = cli("run", str(path), "--bag", str(tmp_path / "bag"), "--controller", "external", "--no-progress")
     assert res.returncode == 1
     assert "/control/dipole" in res.stdout and "controller" in res.stdout
+
+
+@pytest.mark.ros
+def test_acquisition_mode_is_the_same_in_the_graph_and_the_plain_loop(tmp_path):
+    """Issue 18: the large-angle mode runs in the graph's controller node exactly as in the plain
+    loop.  120 deg off the orbit normal (the suite's acquisition case: 1 s step, 30 A m^2), 1500 s:
+    the recorded dipoles and states equal the plain loop's to the bit, and they are the acquisition
+    mode's (the same run with ``controller.acquisition: false`` commands differently once the
+    vector filter is confident) -- so the graph cannot be running the small-angle law alone."""
+    from tests.physics.test_control_acquisition import _loop_case
+
+    scenario = _loop_case(120.0, 1500.0 / 7159.0, suite=True)
+    path = tmp_path / "acq.yaml"
+    path.write_text(yaml.safe_dump(scenario.raw))
+    bag = tmp_path / "bag"
+    res = cli("run", str(path), "--bag", str(bag), "--no-progress")
+    assert res.returncode == 0, res.stdout + res.stderr
+    data = read_bag(bag)
+    dipole = _vectors(data["/control/dipole"], "vector")
+    q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
+                   m.pose.pose.orientation.z] for _, m in data["/plant/state"]])
+    ref = simulate(sc.load(path))
+    assert len(dipole) == 1501
+    assert np.array_equal(dipole, ref.commands)
+    assert np.array_equal(q, ref.q)
+
+    raw = yaml.safe_load(path.read_text())
+    raw["controller"]["acquisition"] = False
+    off_path = tmp_path / "off.yaml"
+    off_path.write_text(yaml.safe_dump(raw))
+    off = simulate(sc.load(off_path))
+    differs = np.flatnonzero(np.any(off.commands != ref.commands, axis=1))
+    assert differs.size > 0 and differs[0] < 200  # the large-angle mode takes over at 95 s
