@@ -226,7 +226,7 @@ class TestWindmill:
     def test_sphere_table_of_the_canted_scenario_model(self, table2):
         """The scenario's canted model: its own cache entry, and the table (built without the mirror)
         against the closed form, spin-axis torque included."""
-        from spacecraft_sim.torques.solar_pressure import _sphere_key
+        from spacecraft_sim.torques.pressure_cache import _sphere_key
 
         cant = sc.load(ARRS).spacecraft["surfaces"]["panel_cant"]
         m0, m1 = arrs_surface_model(), arrs_surface_model(panel_cant=cant)

@@ -27,7 +27,7 @@ from spacecraft_sim.surfaces import (
     arrs_surface_model,
     azimuth_frame,
 )
-from spacecraft_sim.torques import build_source
+from spacecraft_sim.torques import build_source, pressure_cache, pressure_symmetry
 from spacecraft_sim.torques import solar_pressure as sp
 from spacecraft_sim.torques.aerodynamic import AerodynamicTorqueTable, aerodynamic_torque
 from spacecraft_sim.torques.pressure_integrals import lit_components, optical_force_torque
@@ -284,8 +284,8 @@ def test_symmetries_are_found_from_the_geometry_and_hold():
                             PanelRing(0.69, 0.6, 0.81, centre=(0.01, 0.5, 0))))
     assert model_symmetries(shifted, frame, 720) == (1, 0)  # off the axis: no rotation, the mirror stays
     rng = np.random.default_rng(8)
-    R = sp._rotation(frame, math.pi / 3)
-    M = sp._mirror(frame, 0.0)
+    R = pressure_symmetry._rotation(frame, math.pi / 3)
+    M = pressure_symmetry._mirror(frame, 0.0)
     for _ in range(5):
         s = rng.standard_normal(3)
         s /= np.linalg.norm(s)
@@ -298,8 +298,8 @@ def test_symmetric_build_gives_the_direct_values():
     m = arrs_surface_model()
     el = np.radians([-60.0, -20.0, 0.0, 30.0, 90.0])
     frame = azimuth_frame((0.0, 1.0, 0.0))
-    direct = sp._unit_torques(m, frame, el, 24, (False, True))
-    sym = sp._unit_torques(m, frame, el, 24, (False, True), sp._node_orbits(m, frame, 24))
+    direct = pressure_symmetry._unit_torques(m, frame, el, 24, (False, True))
+    sym = pressure_symmetry._unit_torques(m, frame, el, 24, (False, True), pressure_symmetry._node_orbits(m, frame, 24))
     for law in (False, True):
         assert np.allclose(sym[law], direct[law], rtol=0, atol=1e-13)
 
@@ -337,16 +337,16 @@ def test_aerodynamic_table_many_is_its_call():
 def test_disk_cache_is_built_once_then_read(tmp_path, monkeypatch, caplog):
     """A coarse table of a small model: built with a log line and saved under its key; read back
     without building; a damaged file is built again; another model has another key."""
-    monkeypatch.setenv(sp.CACHE_ENV, str(tmp_path))
+    monkeypatch.setenv(pressure_cache.CACHE_ENV, str(tmp_path))
     model = SurfaceModel((Cylinder(0.5, 0.4, sides=4, centre=(0, -0.1, 0)),
                           PanelRing(0.5, 0.3, 0.4, centre=(0, 0.1, 0), n=4)), name="cache-test")
 
     def fresh():
-        sp._SPHERE_VALUES.clear()
+        pressure_cache._SPHERE_VALUES.clear()
         sp._SPHERE_TABLES.clear()
 
     fresh()
-    with caplog.at_level(logging.INFO, logger=sp.__name__):
+    with caplog.at_level(logging.INFO, logger=pressure_cache.__name__):
         t1 = SolarTorqueTable.sphere(model, step_deg=15.0)
     files = list(tmp_path.glob("*.npz"))
     assert len(files) == 1
@@ -359,7 +359,7 @@ def test_disk_cache_is_built_once_then_read(tmp_path, monkeypatch, caplog):
 
     fresh()
     with monkeypatch.context() as mp:
-        mp.setattr(sp, "_unit_torques", no_build)
+        mp.setattr(pressure_cache, "_unit_torques", no_build)
         t2 = SolarTorqueTable.sphere(model, step_deg=15.0)
         t3 = AerodynamicTorqueTable.sphere(model, step_deg=15.0)
     assert np.array_equal(t2.many(s, 1.0), ref)
@@ -368,7 +368,7 @@ def test_disk_cache_is_built_once_then_read(tmp_path, monkeypatch, caplog):
     fresh()
     files[0].write_bytes(b"not a table")
     caplog.clear()
-    with caplog.at_level(logging.INFO, logger=sp.__name__):
+    with caplog.at_level(logging.INFO, logger=pressure_cache.__name__):
         t4 = SolarTorqueTable.sphere(model, step_deg=15.0)
     assert "unreadable" in caplog.text
     assert np.array_equal(t4.many(s, 1.0), ref)
