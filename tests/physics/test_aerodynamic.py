@@ -11,18 +11,18 @@ import numpy as np
 import pytest
 
 from spacecraft_sim.constants import DEG, FT_LBF, MU_EARTH, R_EARTH, RPM
-from spacecraft_sim.facets import (
-    check_directions,
-    facet_aerodynamic_torque,
-    facet_force_torque,
-    tessellate,
-    tessellation_noise,
-)
 from spacecraft_sim.surfaces import FlatPanel, Optics, SurfaceModel, arrs_surface_model
 from spacecraft_sim.torques.aerodynamic import (
     AerodynamicTorqueTable,
     aerodynamic_force_torque,
     aerodynamic_torque,
+)
+from tests.support.facets import (
+    check_directions,
+    facet_aerodynamic_torque,
+    facet_force_torque,
+    tessellate,
+    tessellation_noise,
 )
 
 FULL = os.environ.get("SCSIM_FULL") == "1"

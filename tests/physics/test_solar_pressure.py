@@ -12,13 +12,6 @@ import numpy as np
 import pytest
 
 from spacecraft_sim.constants import DEG, FT, FT_LBF, LBF, MINUTE, RPM
-from spacecraft_sim.facets import (
-    check_directions,
-    facet_force_torque,
-    facet_solar_pressure_torque,
-    tessellate,
-    tessellation_noise,
-)
 from spacecraft_sim.surfaces import (
     Cylinder,
     Disk,
@@ -32,6 +25,13 @@ from spacecraft_sim.torques.solar_pressure import (
     SolarTorqueTable,
     solar_pressure_force_torque,
     solar_pressure_torque,
+)
+from tests.support.facets import (
+    check_directions,
+    facet_force_torque,
+    facet_solar_pressure_torque,
+    tessellate,
+    tessellation_noise,
 )
 
 P_PAPER = 1e-7 * LBF / FT**2

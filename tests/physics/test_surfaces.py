@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pytest
 
-from spacecraft_sim.facets import tessellate
 from spacecraft_sim.surfaces import (
     ARRS_CYLINDER_LENGTH,
     ARRS_L2,
@@ -25,6 +24,7 @@ from spacecraft_sim.surfaces import (
     SurfaceModelError,
     arrs_surface_model,
 )
+from tests.support.facets import tessellate
 
 ARRS_DICT = {
     "name": "ARRS",

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .surfaces import Cylinder, Disk, FlatPanel, Optics, PanelRing, SurfaceModel
+from spacecraft_sim.surfaces import Cylinder, Disk, FlatPanel, Optics, PanelRing, SurfaceModel
 
 RAY_OFFSET = 1e-9
 """Ray origins are pushed this far (m) along the facet normal, off the facet's own surface."""
@@ -550,7 +550,7 @@ def facet_check(model: SurfaceModel, directions, pressure: float, *, aerodynamic
     towards the source: the sun, or the direction the spacecraft moves into the air) for pressure
     ``pressure`` (Pa; for the flow ``1/2 C rho V^2``).  Coarse: 60 000 facets with one shadow sample;
     ``full=True``: 1.6 million facets with four (about 5 s a direction)."""
-    from .torques.pressure_integrals import pressure_force_torque
+    from spacecraft_sim.torques.pressure_integrals import pressure_force_torque
 
     if n_facets is None:
         n_facets = 1_600_000 if full else 60_000
@@ -589,10 +589,10 @@ def check_directions(rng: np.random.Generator, n: int, *, aerodynamic: bool = Fa
 
 
 def main(argv=None) -> int:
-    """``python -m spacecraft_sim.facets [--full]``: the closed forms against facets on the ARRS."""
+    """``python -m tests.support.facets [--full]`` (from the repository root): the closed forms against facets on the ARRS."""
     import argparse
 
-    from .surfaces import arrs_surface_model
+    from spacecraft_sim.surfaces import arrs_surface_model
 
     ap = argparse.ArgumentParser(description=main.__doc__)
     ap.add_argument("--full", action="store_true", help="1.6 million facets, 4 samples each (minutes)")

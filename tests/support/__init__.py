@@ -1,0 +1,1 @@
+"""Test-only support code: the independent checks the tests hold the package against (not installed)."""
