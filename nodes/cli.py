@@ -452,7 +452,7 @@ def _bag_check(args: argparse.Namespace) -> int:
     line on stderr for every problem that is not a report of the bag."""
     from mcap.exceptions import McapError
 
-    from spacecraft_sim.bag.check import BagWriteError, NotMcapError, check_bag, recover_bag
+    from spacecraft_sim.bag import BagWriteError, NotMcapError, check_bag, recover_bag
 
     _end_start_up()
 

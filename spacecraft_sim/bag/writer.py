@@ -28,7 +28,7 @@ to the operating system when it reaches ``chunk_size`` bytes (default 256 KiB) o
 than ``chunk_interval_s`` seconds of wall time (checked on each write), and on :meth:`flush`. Schema
 and channel records are written (outside chunks) and flushed when a topic is added. A process killed
 at any point (even SIGKILL) therefore leaves a file whose completed chunks are intact; at most the
-last open chunk is lost. :func:`spacecraft_sim.bag.check.recover_bag` turns such a file into a
+last open chunk is lost. :func:`spacecraft_sim.bag.recover.recover_bag` turns such a file into a
 finished bag. Against power loss pass ``fsync=True`` (an ``os.fsync`` after every chunk).
 
 Memory is flat: only the open chunk, its per-channel message indexes and one small serialized
@@ -123,7 +123,7 @@ def _compressor(compression: str | None, level: int | None) -> tuple[str, Callab
 
 class McapFileWriter:
     """Low-level streaming MCAP writer (one file, chunked, indexed). Used by :class:`BagWriter`
-    and by the recovery in :mod:`spacecraft_sim.bag.check`."""
+    and by the recovery in :mod:`spacecraft_sim.bag.recover`."""
 
     def __init__(
         self,
@@ -482,7 +482,7 @@ class BagWriter:
     may sit in the in-memory chunk; None disables it. A process that stops writing for a while
     should call :meth:`flush` itself. Not thread-safe: use one thread or a lock. A process killed
     by a signal Python does not handle (SIGKILL, default SIGTERM) leaves an unfinished file for
-    :func:`spacecraft_sim.bag.check.recover_bag`; handle SIGTERM/SIGINT and call :meth:`close`
+    :func:`spacecraft_sim.bag.recover.recover_bag`; handle SIGTERM/SIGINT and call :meth:`close`
     to get a finished bag. ``ros_distro`` defaults to ``$ROS_DISTRO`` or ``"jazzy"``.
     """
 

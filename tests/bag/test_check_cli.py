@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from spacecraft_sim.bag import BagWriter
-from spacecraft_sim.bag.check import _read_summary
+from spacecraft_sim.bag.scan import _read_summary
 
 PAYLOAD = b"\x00\x01\x00\x00\x06\x00\x00\x00hello\x00"
 MAGIC = b"\x89MCAP0\r\n"

@@ -6,7 +6,7 @@ import struct
 from pathlib import Path
 
 from spacecraft_sim.bag import BagWriter, check_bag, read_messages, recover_bag
-from spacecraft_sim.bag.check import _read_summary
+from spacecraft_sim.bag.scan import _read_summary
 
 PAYLOAD = b"\x00\x01\x00\x00\x06\x00\x00\x00hello\x00"
 

@@ -119,7 +119,7 @@ def test_truncated_mid_chunk(tmp_path: Path) -> None:
     from rclpy.serialization import serialize_message
     from std_msgs.msg import String
 
-    from spacecraft_sim.bag.check import _read_summary
+    from spacecraft_sim.bag.scan import _read_summary
 
     bag = tmp_path / "trunc"
     with BagWriter(bag, chunk_size=1000, custom_data={"k": "v"}) as w:
@@ -154,7 +154,7 @@ def test_truncated_mid_chunk(tmp_path: Path) -> None:
 
 
 def test_torn_chunk_with_bad_crc_is_dropped(tmp_path: Path) -> None:
-    from spacecraft_sim.bag.check import _read_summary
+    from spacecraft_sim.bag.scan import _read_summary
 
     bag = tmp_path / "crc"
     with BagWriter(bag, chunk_size=500) as w:

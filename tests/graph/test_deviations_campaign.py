@@ -18,7 +18,7 @@ def _theta_series_independent(bag):
     from nav_msgs.msg import Odometry
     from rclpy.serialization import deserialize_message
 
-    from spacecraft_sim.bag.check import read_messages
+    from spacecraft_sim.bag import read_messages
 
     thetas = {}
     for topic, _type, _t, data in read_messages(bag, topics=["/plant/state"]):
