@@ -137,7 +137,7 @@ def main(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         print("error: --workers must be at least 1", file=sys.stderr)
         return 2
-    from .cli import safe_name
+    from .commands.bag_location import safe_name
 
     out = Path(args.out) if args.out else Path("runs") / f"campaign-{safe_name(spec.name)}"
     if args.plain:

@@ -1,0 +1,147 @@
+"""The graph commands: ``run`` (the node graph headless, with a bag), ``graph`` (its nodes and ROS
+parameters, or params files and a launch script) and ``node`` (one node alone)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .args import load_scenario, port_free
+from .bag_location import BagLocationError, bag_location
+from .startup import end_start_up
+
+NODE_MODULES = {
+    "environment": "environment",
+    "plant": "plant",
+    "plant_windowed": "plant_windowed",  # the plant of plant.exchange: stages (node name "plant")
+    "plant_tether": "plant_tether",  # seed 001's tether plant (kind: tether; node name "plant")
+    "controller_tether": "controller_tether",  # its tension controller (node name "controller")
+    "plant_agena": "plant_agena",  # seed 002's Agena with CMGs (kind: agena; node name "plant")
+    "controller_agena": "controller_agena",  # its compensation controller (node name "controller")
+    **{f"agena_torque_{s}": f"agena_torque_{s}" for s in ("aerodynamic", "solar_series", "residual_magnetic")},
+    **{f"agena_sensor_{s}": f"agena_sensor_{s}" for s in ("horizon", "gimbals", "sun_yaw")},
+    "recorder": "recorder",
+    "foxglove_bridge": "foxglove_bridge",  # the live view (msgs_doc/foxglove.md)
+    "torque_residual_magnetic": "torque_residual_magnetic",
+    "torque_eddy_current": "torque_eddy_current",
+    "torque_gravity_gradient": "torque_gravity_gradient",
+    "torque_magnetic_actuator": "torque_magnetic_actuator",
+    "torque_solar_pressure": "torque_solar_pressure",
+    "torque_aerodynamic": "torque_aerodynamic",
+    "controller": "controller",
+    "estimator": "estimator",  # issue 12: the EKF on the mappers' transits
+    **{f"sensor_{s}": f"sensor_{s}" for s in
+       ("magnetometer", "horizon", "spinner_horizon", "sun_sensor", "sun_mapper", "star_mapper", "gyro")},
+}
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """``spacecraft-sim run``."""
+    scenario = load_scenario(args.scenario, args.duration)
+    if args.controller:
+        if scenario.controller is None:
+            print(f"error: scenario {args.scenario}: --controller needs a controller section", file=sys.stderr)
+            return 2
+        raw_ctl = dict(scenario.raw["controller"], type=args.controller)
+        raw_plant = dict(scenario.raw.get("plant") or {})
+        if args.controller == "external":  # a person may start it by hand: wait longer for it
+            raw_plant.setdefault("input_timeout", "120 s")
+        scenario = scenario.with_overrides(controller=raw_ctl, plant=raw_plant)
+    from ..runner import run
+
+    if getattr(scenario, "torques", None):
+        from spacecraft_sim.torques import warm_up
+
+        warm_up(scenario)  # the pressure-torque tables: read, or built once per geometry (not in the run's time)
+
+    if args.foxglove is not None:
+        if not port_free(args.foxglove):
+            print(f"error: --foxglove {args.foxglove}: the port is in use on 127.0.0.1; choose another",
+                  file=sys.stderr)
+            return 2
+        print(f"Foxglove: open a connection to ws://localhost:{args.foxglove} (layout: foxglove/layout.json)",
+              file=sys.stderr, flush=True)
+    bag = None
+    if not args.no_bag:
+        try:
+            bag = str(bag_location(args.bag, scenario.name))
+        except BagLocationError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    if scenario.controller is not None and scenario.controller["type"] == "external":
+        print(
+            f"waiting up to {scenario.plant['input_timeout']:g} s per step for an external controller on "
+            + ("/control/tension (ROS domain: see below; msgs_doc/topics/tether.md)"
+               if getattr(scenario, "kind", "") == "tether" else
+               "/control/gimbal_torque and /control/dipole (ROS domain: see below; msgs_doc/topics/agena.md)"
+               if getattr(scenario, "kind", "") == "agena" else
+               "/control/dipole (ROS domain: see below; msgs_doc/topics/control_dipole.md)"),
+            file=sys.stderr, flush=True,
+        )
+    try:
+        result = run(scenario, bag, layout=args.layout, progress=not args.no_progress, domain_id=args.domain_id,
+                     without=args.without, replacement_timeout=args.replacement_timeout,
+                     foxglove=args.foxglove, foxglove_period=args.foxglove_period)
+    except (FileExistsError, RuntimeError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(result.summary())
+    return result.exit_code
+
+
+def graph_command(args: argparse.Namespace) -> int:
+    """``spacecraft-sim graph``."""
+    import yaml
+
+    from ..graph import graph
+
+    scenario = load_scenario(args.scenario, args.duration)
+    end_start_up()
+    if args.out:
+        from ..domain import LOOPBACK_PROFILE
+        from ..launch_files import write_graph
+
+        try:
+            bag = str(bag_location(args.bag, scenario.name))
+        except BagLocationError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        script = write_graph(graph(scenario, bag), scenario, Path(args.out), str(LOOPBACK_PROFILE))
+        print(f"wrote {script} and the params files beside it; the bag goes to {bag}")
+        return 0
+    for spec in graph(scenario, "BAG"):
+        print(f"# spacecraft-sim node {spec.module} --ros-args --params-file {spec.name}.yaml")
+        print(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}, sort_keys=False))
+    return 0
+
+
+def node_command(args: argparse.Namespace) -> int:
+    """``spacecraft-sim node``."""
+    import importlib
+
+    module = importlib.import_module(f"spacecraft_sim_nodes.{NODE_MODULES[args.name]}")
+    if args.ros_args[:1] in (["--help"], ["-h"]):
+        end_start_up()
+        print(node_parameters(args.name, module))
+        return 0
+    return int(module.main([sys.argv[0], *args.ros_args]))
+
+
+def node_parameters(name: str, module: object) -> str:
+    """The ROS parameters a node module declares with their defaults (its ``DEFAULTS`` and
+    ``EXTRA`` tables, SI), and its docstring's first paragraph."""
+    from .. import sensor_node, torque_node
+
+    params: dict[str, object] = {}
+    for table in ("DEFAULTS", "EXTRA"):
+        params.update(getattr(module, table, None) or {})
+    for base, cls in ((torque_node, "TorqueNode"), (sensor_node, "SensorNode")):
+        if getattr(module, cls, None) is getattr(base, cls):
+            params.update(base.BASE_PARAMETERS)
+    head = (getattr(module, "__doc__", "") or "").strip().split("\n\n")[0]
+    lines = [f"spacecraft-sim node {name}: {head}", "", "ROS parameters (SI) and defaults:"]
+    width = max((len(k) for k in params), default=0)
+    lines += [f"  {k:<{width}}  {v!r}" for k, v in params.items()]
+    lines += ["", f"start it: spacecraft-sim node {name} --ros-args --params-file FILE  (or -p key:=value ...)"]
+    return "\n".join(lines)
