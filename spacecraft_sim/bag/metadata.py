@@ -1,11 +1,12 @@
-"""A bag's folder and its YAML texts: where its MCAP file is, metadata.yaml, the channels' QoS and the
-``rosbag2`` metadata record, each read within :mod:`spacecraft_sim.yamlsafe`'s bounds (a damaged or
+"""A bag's folder and its YAML texts, read and written: the ``metadata.yaml`` a bag is closed with
+(:func:`bag_metadata`, :func:`write_metadata_yaml`, rosbag2 Jazzy's version 9), and, when a bag is
+read, where its MCAP file is, metadata.yaml, the channels' QoS and the ``rosbag2`` metadata record, each read within :mod:`spacecraft_sim.yamlsafe`'s bounds (a damaged or
 hostile text is a problem in the report, not a crash)."""
 
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +15,10 @@ from mcap.records import Channel, Metadata
 
 from .. import yamlsafe
 from .errors import BagNotFoundError
+from .mcap_writer import INT64_MAX
+from .qos import dump_yaml_cpp, normalize_qos_profile
+
+METADATA_VERSION = 9
 
 MAX_METADATA_BYTES = 64 << 20
 """Largest metadata.yaml read (one of a bag with a thousand topics is about 1 MiB)."""
@@ -118,3 +123,74 @@ def _rosbag2_info(metadata: Iterable[Metadata]) -> list[dict[str, Any]]:
             if isinstance(d, dict):
                 out.append(d)
     return out
+
+
+def _time_node(ns: int) -> dict[str, int]:
+    return {"nanoseconds_since_epoch": int(ns)}
+
+
+def bag_metadata(
+    *,
+    file_name: str,
+    topics: Sequence[Mapping[str, Any]],
+    starting_time: int | None,
+    duration: int,
+    compression_format: str = "",
+    compression_mode: str = "",
+    custom_data: Mapping[str, str] | None = None,
+    ros_distro: str = "jazzy",
+) -> dict[str, Any]:
+    """The ``BagMetadata`` node of rosbag2 Jazzy (version 9), keys in ``yaml.hpp`` order.
+
+    ``topics``: dicts with name, type, serialization_format, offered_qos_profiles (list of dicts),
+    type_description_hash, message_count. ``starting_time`` None = no messages (rosbag2 then writes
+    ``INT64_MAX``).
+    """
+    start = INT64_MAX if starting_time is None else int(starting_time)
+    total = sum(int(t["message_count"]) for t in topics)
+    return {
+        "version": METADATA_VERSION,
+        "storage_identifier": "mcap",
+        "duration": {"nanoseconds": int(duration)},
+        "starting_time": _time_node(start),
+        "message_count": total,
+        "topics_with_message_count": [
+            {
+                "topic_metadata": {
+                    "name": t["name"],
+                    "type": t["type"],
+                    "serialization_format": t.get("serialization_format", "cdr"),
+                    "offered_qos_profiles": [
+                        normalize_qos_profile(p) for p in t.get("offered_qos_profiles") or []
+                    ],
+                    "type_description_hash": t.get("type_description_hash", ""),
+                },
+                "message_count": int(t["message_count"]),
+            }
+            for t in topics
+        ],
+        "compression_format": compression_format,
+        "compression_mode": compression_mode,
+        "relative_file_paths": [file_name],
+        "files": [
+            {
+                "path": file_name,
+                "starting_time": _time_node(start),
+                "duration": {"nanoseconds": int(duration)},
+                "message_count": total,
+            }
+        ],
+        # yaml-cpp writes an empty unordered_map as a null node ("~").
+        "custom_data": dict(custom_data) if custom_data else None,
+        "ros_distro": ros_distro,
+    }
+
+
+def write_metadata_yaml(bag_dir: str | os.PathLike[str], metadata: Mapping[str, Any]) -> Path:
+    """Write ``bag_dir/metadata.yaml`` as ``MetadataIo::write_metadata`` does (yaml-cpp layout, no
+    trailing newline), via a temporary file and a rename."""
+    path = Path(bag_dir) / "metadata.yaml"
+    tmp = path.with_name("metadata.yaml.tmp")
+    tmp.write_text(dump_yaml_cpp({"rosbag2_bagfile_information": dict(metadata)}), encoding="utf-8")
+    os.replace(tmp, path)
+    return path

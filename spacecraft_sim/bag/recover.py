@@ -16,10 +16,10 @@ from mcap.stream_reader import StreamReader
 
 from .check import BagReport, check_bag
 from .errors import _READ_ERRORS, BagWriteError
-from .metadata import _custom_data, _qos_list, _resolve, _rosbag2_info
+from .mcap_writer import DEFAULT_CHUNK_SIZE, McapFileWriter
+from .metadata import _custom_data, _qos_list, _resolve, _rosbag2_info, bag_metadata, write_metadata_yaml
 from .qos import dump_yaml_cpp
 from .scan import _indexed_metadata, _read_header, _read_summary, _scan
-from .writer import DEFAULT_CHUNK_SIZE, McapFileWriter, bag_metadata, write_metadata_yaml
 
 __all__ = ["UNFINISHED_SUFFIX", "recover_bag"]
 

@@ -20,7 +20,7 @@ from mcap.stream_reader import MAGIC_SIZE, CRCValidationError, StreamReader, bre
 from mcap.summary import Summary
 
 from .errors import _READ_ERRORS, NotMcapError, _describe
-from .writer import INT64_MAX
+from .mcap_writer import INT64_MAX
 
 _REC_HEAD = struct.Struct("<BQ")  # opcode, length: the framing of every MCAP record
 #: the data-section records a scan needs
