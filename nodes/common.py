@@ -12,7 +12,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from spacecraft_sim.bag.qos import qos_profile_dict
 
-from . import topics
+from spacecraft_sim import contract
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
@@ -100,8 +100,8 @@ class SimNode(Node):
         or by another program.  Waiting for the recorder too keeps a node's transient-local
         history alive until the bag has it (the plant may finish before the recorder has matched
         every publisher)."""
-        if self.count_publishers(topics.CLOCK) or self.count_publishers(topics.RECORDER_PROGRESS):
-            self._clock_seen = self._clock_seen or bool(self.count_publishers(topics.CLOCK))
+        if self.count_publishers(contract.CLOCK) or self.count_publishers(contract.RECORDER_PROGRESS):
+            self._clock_seen = self._clock_seen or bool(self.count_publishers(contract.CLOCK))
         elif self._clock_seen and not self.finished and self.failure is None:
             self.finished = True
 
@@ -146,7 +146,7 @@ class PlantBase(SimNode):
         self.wait_for_recorder = bool(self.param("wait_for_recorder"))
         self.recorded_ns = -1
         if self.wait_for_recorder:
-            self.create_subscription(Clock, topics.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
+            self.create_subscription(Clock, contract.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
         self.create_timer(0.05, self.tick)
 
     def on_progress(self, msg: Clock) -> None:

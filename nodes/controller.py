@@ -24,14 +24,12 @@ from spacecraft_sim.control.from_scenario import build_controller
 from spacecraft_sim.scenario import load, loads
 from spacecraft_sim.sensors.registry import steps_between_samples
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 
 DEFAULTS: dict[str, Any] = {"scenario": "", "scenario_text": "", "kind": ""}
-HORIZON = "/sensors/spinner_horizon"
-MAGNETOMETER = "/sensors/magnetometer"
-GYRO = "/sensors/gyro"
+HORIZON, MAGNETOMETER, GYRO = contract.SPINNER_HORIZON, contract.MAGNETOMETER, contract.GYRO
 
 
 class ControllerNode(SimNode):
@@ -42,7 +40,7 @@ class ControllerNode(SimNode):
         self.controller = build_controller(scenario, self.param("kind") or None)
         self.step_ns = scenario.step_ns
         self.horizon_every = steps_between_samples(scenario.sensors["spinner_horizon"]["rate"], scenario.step)
-        self.pub = self.create_publisher(Vector3Stamped, topics.DIPOLE_COMMAND, DATA_QOS)
+        self.pub = self.create_publisher(Vector3Stamped, contract.DIPOLE_COMMAND, DATA_QOS)
         self.pending: dict[int, dict[str, Any]] = {}
         self.done = -1
         self.create_subscription(MagneticField, MAGNETOMETER, lambda m: self.on(MAGNETOMETER, m), DATA_QOS)

@@ -26,7 +26,7 @@ from sensor_msgs.msg import JointState
 from spacecraft_sim.agena.compensation import CompensationController
 from spacecraft_sim.agena.simulate import AgenaSensors
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 from .plant_agena import cmg_names
@@ -45,17 +45,17 @@ class AgenaControllerNode(SimNode):
         self.sensors = AgenaSensors(s)
         self.step_ns = s.step_ns
         self.names = cmg_names(len(s.craft.cmgs))
-        self.dipole_pub = self.create_publisher(Vector3Stamped, topics.DIPOLE_COMMAND, DATA_QOS)
-        self.torque_pub = self.create_publisher(JointState, topics.GIMBAL_TORQUE_COMMAND, DATA_QOS)
+        self.dipole_pub = self.create_publisher(Vector3Stamped, contract.DIPOLE_COMMAND, DATA_QOS)
+        self.torque_pub = self.create_publisher(JointState, contract.GIMBAL_TORQUE_COMMAND, DATA_QOS)
         self.attitude: dict[int, Odometry] = {}
         self.gimbals: dict[int, JointState] = {}
         self.samples: dict[str, dict[int, np.ndarray]] = {name: {} for name in self.sensors.every}
         self.next_ns = 0
-        self.create_subscription(Odometry, topics.ORBIT_ATTITUDE, self.on_attitude, DATA_QOS)
-        self.create_subscription(JointState, topics.GIMBALS, self.on_gimbals, DATA_QOS)
+        self.create_subscription(Odometry, contract.ORBIT_ATTITUDE, self.on_attitude, DATA_QOS)
+        self.create_subscription(JointState, contract.GIMBALS, self.on_gimbals, DATA_QOS)
         for name in self.sensors.every:
             cls = JointState if name == "gimbals" else Vector3Stamped
-            self.create_subscription(cls, f"/sensors/{name}", lambda m, n=name: self.on_sample(n, m), DATA_QOS)
+            self.create_subscription(cls, contract.sensor(name), lambda m, n=name: self.on_sample(n, m), DATA_QOS)
 
     def on_attitude(self, msg: Odometry) -> None:
         t = stamp_ns(msg.header.stamp)

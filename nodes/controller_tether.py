@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 from spacecraft_sim.scenario import load, loads
 from spacecraft_sim.tether_plant import TensionLaw
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, set_stamp, stamp_ns
 from .main import run_node
 
@@ -35,10 +35,10 @@ class TetherControllerNode(SimNode):
         scenario = loads(text) if text else load(self.param("scenario"))
         self.law = TensionLaw.from_scenario(scenario)
         self.step_ns = scenario.step_ns
-        self.pub = self.create_publisher(WrenchStamped, topics.TENSION_COMMAND, DATA_QOS)
+        self.pub = self.create_publisher(WrenchStamped, contract.TENSION_COMMAND, DATA_QOS)
         self.pending: dict[int, float] = {}
         self.done = -1
-        self.create_subscription(JointState, topics.TETHER_STATE, self.on_state, DATA_QOS)
+        self.create_subscription(JointState, contract.TETHER_STATE, self.on_state, DATA_QOS)
 
     def on_state(self, msg: JointState) -> None:
         t_ns = stamp_ns(msg.header.stamp)

@@ -17,13 +17,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, MagneticField
 
 from spacecraft_sim.constants import MU_EARTH, SOLAR_CONSTANT
-from spacecraft_sim.environment import ENV_BATCH, EnvironmentBatches, EnvironmentConfig, EnvironmentModel, HalfStepEnvironment
+from spacecraft_sim.environment import EnvironmentBatches, EnvironmentModel, HalfStepEnvironment
 from spacecraft_sim.window import ENV_COLUMNS, env_rows
 from std_msgs.msg import Float64MultiArray
-from spacecraft_sim.orbit import KeplerElements
-from spacecraft_sim.timescales import parse_epoch
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns
 from .main import run_node
 from .windows import pack, unpack
@@ -44,7 +42,7 @@ DEFAULTS: dict[str, Any] = {
     "solar_constant": SOLAR_CONSTANT,
     "solar_pressure_override": -1.0,
     "step_ns": 100_000_000,
-    "batch": ENV_BATCH,
+    "batch": contract.ENV_BATCH,
     "exchange": "held",  # stages: answer /plant/stages with /env/stages (msgs_doc/topics/windows.md)
     "integration_step_ns": 100_000_000,
 }
@@ -54,47 +52,27 @@ class EnvironmentNode(SimNode):
     def __init__(self, **kwargs: Any):
         super().__init__("environment", DEFAULTS, **kwargs)
         p = self.param
-        elements = KeplerElements(
-            a=p("semi_major_axis"),
-            e=p("eccentricity"),
-            i=p("inclination"),
-            raan=p("raan"),
-            argp=p("argument_of_perigee"),
-            nu0=p("true_anomaly"),
-        )
-        self.model = EnvironmentModel(
-            EnvironmentConfig(
-                epoch=parse_epoch(p("epoch")),
-                elements=elements,
-                mu=p("gravitational_parameter"),
-                field_model=p("magnetic_field"),
-                shadow=p("shadow"),
-                atmosphere=p("atmosphere"),
-                corotating_atmosphere=p("corotating_atmosphere"),
-                solar_constant=p("solar_constant"),
-                solar_pressure_override=None if p("solar_pressure_override") < 0 else p("solar_pressure_override"),
-            )
-        )
+        self.model = EnvironmentModel(contract.environment_config({k: p(k) for k in DEFAULTS}))
         self.step_ns = int(p("step_ns"))
         self.batches = EnvironmentBatches(self.model, self.step_ns, int(p("batch")))
         self.pub = {
-            topics.ORBIT: self.create_publisher(Odometry, topics.ORBIT, DATA_QOS),
-            topics.MAGNETIC_FIELD: self.create_publisher(MagneticField, topics.MAGNETIC_FIELD, DATA_QOS),
-            topics.SUN_DIRECTION: self.create_publisher(Vector3Stamped, topics.SUN_DIRECTION, DATA_QOS),
-            topics.SOLAR_PRESSURE: self.create_publisher(FluidPressure, topics.SOLAR_PRESSURE, DATA_QOS),
-            topics.AIR_VELOCITY: self.create_publisher(Vector3Stamped, topics.AIR_VELOCITY, DATA_QOS),
-            topics.DYNAMIC_PRESSURE: self.create_publisher(
-                FluidPressure, topics.DYNAMIC_PRESSURE, DATA_QOS
+            contract.ORBIT: self.create_publisher(Odometry, contract.ORBIT, DATA_QOS),
+            contract.MAGNETIC_FIELD: self.create_publisher(MagneticField, contract.MAGNETIC_FIELD, DATA_QOS),
+            contract.SUN_DIRECTION: self.create_publisher(Vector3Stamped, contract.SUN_DIRECTION, DATA_QOS),
+            contract.SOLAR_PRESSURE: self.create_publisher(FluidPressure, contract.SOLAR_PRESSURE, DATA_QOS),
+            contract.AIR_VELOCITY: self.create_publisher(Vector3Stamped, contract.AIR_VELOCITY, DATA_QOS),
+            contract.DYNAMIC_PRESSURE: self.create_publisher(
+                FluidPressure, contract.DYNAMIC_PRESSURE, DATA_QOS
             ),
         }
         self._last = -1
         if p("exchange") == "stages":
             self.h_ns = int(p("integration_step_ns"))
             self.half_steps = HalfStepEnvironment(self.model, self.h_ns)
-            self.stages_pub = self.create_publisher(Float64MultiArray, topics.ENV_STAGES, DATA_QOS)
-            self.create_subscription(Float64MultiArray, topics.PLANT_STAGES, self.on_stages, DATA_QOS)
+            self.stages_pub = self.create_publisher(Float64MultiArray, contract.ENV_STAGES, DATA_QOS)
+            self.create_subscription(Float64MultiArray, contract.PLANT_STAGES, self.on_stages, DATA_QOS)
         else:
-            self.create_subscription(Clock, topics.CLOCK, self.on_clock, DATA_QOS)
+            self.create_subscription(Clock, contract.CLOCK, self.on_clock, DATA_QOS)
 
     def on_stages(self, msg: Float64MultiArray) -> None:
         """A window's first pass: the environment on its half-step grid (it depends on time only)."""
@@ -110,7 +88,7 @@ class EnvironmentNode(SimNode):
     def _stamped(cls: type, t_ns: int) -> Any:
         msg = cls()
         set_stamp(msg.header.stamp, t_ns)
-        msg.header.frame_id = "eci"
+        msg.header.frame_id = contract.ECI
         return msg
 
     def on_clock(self, msg: Clock) -> None:
@@ -123,7 +101,7 @@ class EnvironmentNode(SimNode):
             return
         s = self.batches.at(t_ns // self.step_ns)
         orbit = self._stamped(Odometry, t_ns)
-        orbit.child_frame_id = "eci"
+        orbit.child_frame_id = contract.ECI
         set_vec(orbit.pose.pose.position, s.r)
         orbit.pose.pose.orientation.w = 1.0
         set_vec(orbit.twist.twist.linear, s.v)
@@ -138,12 +116,12 @@ class EnvironmentNode(SimNode):
         dyn = self._stamped(FluidPressure, t_ns)
         dyn.fluid_pressure = float(s.dynamic_pressure)
         for topic, m in (
-            (topics.ORBIT, orbit),
-            (topics.MAGNETIC_FIELD, field),
-            (topics.SUN_DIRECTION, sun),
-            (topics.SOLAR_PRESSURE, solar),
-            (topics.AIR_VELOCITY, air),
-            (topics.DYNAMIC_PRESSURE, dyn),
+            (contract.ORBIT, orbit),
+            (contract.MAGNETIC_FIELD, field),
+            (contract.SUN_DIRECTION, sun),
+            (contract.SOLAR_PRESSURE, solar),
+            (contract.AIR_VELOCITY, air),
+            (contract.DYNAMIC_PRESSURE, dyn),
         ):
             self.send(self.pub[topic], m)
 

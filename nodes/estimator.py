@@ -26,10 +26,10 @@ from sensor_msgs.msg import PointCloud2
 from spacecraft_sim.determination.stream import TransitStream, build_filter, odometry_covariances
 from spacecraft_sim.scenario import load, loads
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, set_quat, set_stamp, set_vec, stamp_ns
 from .main import run_node
-from .sensor_node import TRANSIT, sensor_topic
+from .sensor_node import TRANSIT
 
 DEFAULTS: dict[str, Any] = {"scenario": "", "scenario_text": "", "mappers": ["star_mapper", "sun_mapper"]}
 
@@ -49,16 +49,16 @@ class EstimatorNode(SimNode):
         self.stream = TransitStream(build_filter(scenario), mappers, scenario.end_ns)
         self.unused = 0
         for m in mappers:
-            self.create_subscription(PointCloud2, sensor_topic(m), lambda msg, m=m: self.on_transits(m, msg), DATA_QOS)
+            self.create_subscription(PointCloud2, contract.sensor(m), lambda msg, m=m: self.on_transits(m, msg), DATA_QOS)
         # last: the plant starts once this publisher is seen (wait_for_publishers), i.e. once this
         # node is built and listening
-        self.pub = self.create_publisher(Odometry, topics.ESTIMATE, DATA_QOS)
+        self.pub = self.create_publisher(Odometry, contract.ESTIMATE, DATA_QOS)
 
     def _watch_for_the_end(self) -> None:
         """The end of the run: not before the transits are all reduced (the last end mark)."""
         if self.stream.finished and self.pub.wait_for_all_acked(Duration(seconds=0)):
             super()._watch_for_the_end()
-        elif self.count_publishers(topics.CLOCK):
+        elif self.count_publishers(contract.CLOCK):
             self._clock_seen = True
 
     def on_transits(self, mapper: str, msg: Any) -> None:

@@ -41,7 +41,7 @@ from rclpy.serialization import deserialize_message
 
 from spacecraft_sim.bag.msgdefs import message_definition, normalize_type_name
 
-from . import topics
+from spacecraft_sim import contract
 from .common import SimNode, message_class
 from .main import run_node
 from .recorder import WindowRecords, stamp_of
@@ -180,9 +180,9 @@ class FoxgloveBridgeNode(SimNode):
                 return
         else:
             t_ns = stamp_of(data)
-            if topic == topics.STATE and 0 <= self.end_ns <= t_ns:
+            if topic == contract.STATE and 0 <= self.end_ns <= t_ns:
                 self.finished = True  # standalone: the run is over (the worker still sends what it has)
-            if not (self.watched(topic) or topic == topics.STATE and self.watched(TRANSFORM_TOPIC)):
+            if not (self.watched(topic) or topic == contract.STATE and self.watched(TRANSFORM_TOPIC)):
                 return
             bucket = t_ns // self.period_ns
             if bucket <= self.bucket.get(topic, -1):
@@ -235,7 +235,7 @@ class FoxgloveBridgeNode(SimNode):
         """One message to its channel (and ``/plant/state`` also as the body transform)."""
         if self.watched(topic):
             self.channels[topic].log(data, log_time=t_ns + self.time_offset_ns)
-        if topic == topics.STATE:
+        if topic == contract.STATE:
             if self.watched(TRANSFORM_TOPIC):
                 self._transform(data, t_ns)
             if 0 <= self.end_ns <= t_ns:

@@ -10,13 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from spacecraft_sim.initial import initial_state, orbit_elements
+from spacecraft_sim.initial import initial_state
 from spacecraft_sim.scenario import Scenario
 from spacecraft_sim.sensors.registry import sensor_params, steps_between_samples
 from spacecraft_sim.torques import source_params
 
-from . import topics
-from .sensor_node import SENSOR_TYPES, sensor_topic
+from spacecraft_sim import contract
 
 TORQUE_NODES = {
     "residual_magnetic": ("torque_residual_magnetic", "ResidualMagneticNode"),
@@ -65,9 +64,9 @@ def derived_topics(scenario: Scenario) -> dict[str, str]:
     messages (none with the per-step exchange, where the nodes publish them)."""
     if not windowed(scenario):
         return {}
-    out = {t: ty for t, ty in topics.TYPES.items() if t != topics.CLOCK}
+    out = {t: ty for t, ty in contract.TYPES.items() if t != contract.CLOCK}
     for source in scenario.torques:
-        out[topics.torque(source)] = topics.TORQUE_TYPE
+        out[contract.torque(source)] = contract.TORQUE_TYPE
     return out
 
 
@@ -79,16 +78,16 @@ def recorded_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
     or before the end)."""
     end = scenario.end_ns
     if windowed(scenario):
-        out = {topics.CLOCK: (topics.TYPES[topics.CLOCK], end, False)}
-        for t in (topics.PLANT_STAGES, topics.PLANT_TRAJECTORY, topics.ENV_STAGES,
-                  *(topics.torque_stages(s) for s in scenario.torques)):
-            out[t] = (topics.WINDOW_TYPE, end, False)
+        out = {contract.CLOCK: (contract.TYPES[contract.CLOCK], end, False)}
+        for t in (contract.PLANT_STAGES, contract.PLANT_TRAJECTORY, contract.ENV_STAGES,
+                  *(contract.torque_stages(s) for s in scenario.torques)):
+            out[t] = (contract.WINDOW_TYPE, end, False)
         # not lock-stepped here: the recorder acknowledges whole windows (WindowRecords)
         out.update({t: (ty, last, False) for t, (ty, last, _step) in _closed_loop_topics(scenario).items()})
         return out
-    out = {t: (ty, end, True) for t, ty in topics.TYPES.items()}
+    out = {t: (ty, end, True) for t, ty in contract.TYPES.items()}
     for source in scenario.torques:
-        out[topics.torque(source)] = (topics.TORQUE_TYPE, end, True)
+        out[contract.torque(source)] = (contract.TORQUE_TYPE, end, True)
     out.update(_closed_loop_topics(scenario))
     return out
 
@@ -99,17 +98,17 @@ def _closed_loop_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
     end = scenario.end_ns
     out = {}
     if "magnetic_actuator" in scenario.torques:
-        out[topics.APPLIED_DIPOLE] = (topics.APPLIED_DIPOLE_TYPE, end, True)
+        out[contract.APPLIED_DIPOLE] = (contract.APPLIED_DIPOLE_TYPE, end, True)
     if scenario.controller is not None:
-        out[topics.DIPOLE_COMMAND] = (topics.DIPOLE_COMMAND_TYPE, end, True)
+        out[contract.DIPOLE_COMMAND] = (contract.DIPOLE_COMMAND_TYPE, end, True)
     for name, cfg in scenario.sensors.items():
         every = steps_between_samples(cfg["rate"], scenario.step)
         last = (scenario.steps // every) * every * scenario.step_ns
         if windowed(scenario) and name in TRANSIT_EVENTS:
             last = end  # transit events, the last window's end mark at the end (msgs_doc/topics/transits.md)
-        out[sensor_topic(name)] = (SENSOR_TYPES[name], last, False)
+        out[contract.sensor(name)] = (contract.SENSOR_TYPES[name], last, False)
     if scenario.estimator is not None:
-        out[topics.ESTIMATE] = (topics.ESTIMATE_TYPE, end, False)  # its last estimate is the run's end
+        out[contract.ESTIMATE] = (contract.ESTIMATE_TYPE, end, False)  # its last estimate is the run's end
     return out
 
 
@@ -122,9 +121,6 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         from .graph_agena import agena_graph
 
         return agena_graph(scenario, bag)  # type: ignore[arg-type]
-    el = orbit_elements(scenario.orbit)
-    env = scenario.environment
-    mu = scenario.orbit["gravitational_parameter"]
     inertia = [float(x) for x in scenario.spacecraft["inertia"].ravel()]
     q0, omega0 = initial_state(scenario)
     step_ns, end_ns = scenario.step_ns, scenario.end_ns
@@ -134,20 +130,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             "environment",
             "EnvironmentNode",
             {
-                "epoch": scenario.epoch,
-                "semi_major_axis": el.a,
-                "eccentricity": el.e,
-                "inclination": el.i,
-                "raan": el.raan,
-                "argument_of_perigee": el.argp,
-                "true_anomaly": el.nu0,
-                "gravitational_parameter": mu,
-                "magnetic_field": env["magnetic_field"],
-                "shadow": env["shadow"],
-                "atmosphere": env["atmosphere"],
-                "corotating_atmosphere": env["corotating_atmosphere"],
-                "solar_constant": env["solar_constant"],
-                "solar_pressure_override": -1.0 if env["solar_pressure"] is None else env["solar_pressure"],
+                **contract.environment_parameters(scenario),
                 "step_ns": step_ns,
                 "exchange": scenario.plant.get("exchange", "held"),
                 "integration_step_ns": scenario.integration_step_ns,
@@ -190,7 +173,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             "min_stage_subscribers": 1 + len(scenario.torques) + int(recording),
             "wait_for_recorder": recording,
             "min_trajectory_subscribers": len(scenario.sensors) + int(recording),
-            "wait_for_publishers": [f"{topics.ESTIMATE}:{topics.ESTIMATE_TYPE}"] if scenario.estimator else [""],
+            "wait_for_publishers": [f"{contract.ESTIMATE}:{contract.ESTIMATE_TYPE}"] if scenario.estimator else [""],
         }))
     else:
         actuator = scenario.torques.get("magnetic_actuator")
@@ -212,7 +195,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         }))
     if recording:
         # recorder.windows: none -- the window messages are read (for the per-sample topics), not written
-        read_only = set(recorded_topics(scenario)) - {topics.CLOCK} if windowed(scenario) and \
+        read_only = set(recorded_topics(scenario)) - {contract.CLOCK} if windowed(scenario) and \
             scenario.recorder["windows"] == "none" else set()
         specs.append(
             NodeSpec(
@@ -274,15 +257,15 @@ def add_foxglove_bridge(specs: list[NodeSpec], scenario: Scenario, port: int, pe
         recorded = agena_topics(scenario)  # type: ignore[arg-type]
     else:
         recorded = recorded_topics(scenario)
-    window_topics = {topics.PLANT_TRAJECTORY, topics.ENV_STAGES, *(topics.torque_stages(s) for s in scenario.torques)}
+    window_topics = {contract.PLANT_TRAJECTORY, contract.ENV_STAGES, *(contract.torque_stages(s) for s in scenario.torques)}
     stages = windowed(scenario)
     raw = {t: ty for t, (ty, _last, _step) in recorded.items()
-           if t != topics.CLOCK and t != topics.PLANT_STAGES and not (stages and t in window_topics)}
+           if t != contract.CLOCK and t != contract.PLANT_STAGES and not (stages and t in window_topics)}
     params = {
         "port": int(port),
         "period": float(period),
         "topics": [f"{t}:{ty}" for t, ty in raw.items()] or [""],
-        "windows": [f"{t}:{topics.WINDOW_TYPE}" for t in sorted(window_topics)] if stages else [""],
+        "windows": [f"{t}:{contract.WINDOW_TYPE}" for t in sorted(window_topics)] if stages else [""],
         "derived": [f"{t}:{ty}" for t, ty in derived_topics(scenario).items()] or [""],
         "exchange": scenario.plant.get("exchange", "held"),
         "integration_step_ns": scenario.integration_step_ns,

@@ -9,7 +9,7 @@ from typing import Any
 
 from spacecraft_sim.scenario_agena import AgenaScenario
 
-from . import topics
+from spacecraft_sim import contract
 from .graph import NodeSpec
 
 STARTUP_TIMEOUT = 60.0
@@ -24,19 +24,19 @@ def recorded_topics(s: AgenaScenario) -> dict[str, tuple[str, int, bool]]:
     per step (``N + 1`` each), each sensor's on its sample steps."""
     end = s.end_ns
     out = {
-        topics.CLOCK: (topics.TYPES[topics.CLOCK], end, True),
-        topics.STATE: (topics.TYPES[topics.STATE], end, True),
-        topics.ORBIT_ATTITUDE: (topics.ORBIT_ATTITUDE_TYPE, end, True),
-        topics.GIMBALS: (topics.GIMBALS_TYPE, end, True),
-        topics.WALL_CLOCK: (topics.WALL_CLOCK_TYPE, end, True),
-        topics.GIMBAL_TORQUE_COMMAND: (topics.GIMBAL_TORQUE_COMMAND_TYPE, end, True),
-        topics.DIPOLE_COMMAND: (topics.DIPOLE_COMMAND_TYPE, end, True),
+        contract.CLOCK: (contract.TYPES[contract.CLOCK], end, True),
+        contract.STATE: (contract.TYPES[contract.STATE], end, True),
+        contract.ORBIT_ATTITUDE: (contract.ORBIT_ATTITUDE_TYPE, end, True),
+        contract.GIMBALS: (contract.GIMBALS_TYPE, end, True),
+        contract.WALL_CLOCK: (contract.WALL_CLOCK_TYPE, end, True),
+        contract.GIMBAL_TORQUE_COMMAND: (contract.GIMBAL_TORQUE_COMMAND_TYPE, end, True),
+        contract.DIPOLE_COMMAND: (contract.DIPOLE_COMMAND_TYPE, end, True),
     }
     for source in s.sources:
-        out[topics.torque(source)] = (topics.TORQUE_TYPE, end, True)
+        out[contract.torque(source)] = (contract.TORQUE_TYPE, end, True)
     for name in s.agena_sensors:
         every = s.sample_every(name)
-        out[f"/sensors/{name}"] = (topics.AGENA_SENSOR_TYPES[name], (s.steps // every) * every * s.step_ns, False)
+        out[contract.sensor(name)] = (contract.AGENA_SENSOR_TYPES[name], (s.steps // every) * every * s.step_ns, False)
     return out
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from spacecraft_sim.scenario_tether import TetherScenario
 
-from . import topics
+from spacecraft_sim import contract
 from .graph import NodeSpec
 
 STARTUP_TIMEOUT = 30.0
@@ -16,9 +16,9 @@ def recorded_topics(scenario: TetherScenario) -> dict[str, tuple[str, int, bool]
     """Topic -> (type, last stamp, lock-stepped): every topic once per step, ``N + 1`` in all."""
     end = scenario.end_ns
     return {
-        topics.CLOCK: (topics.TYPES[topics.CLOCK], end, True),
-        topics.TETHER_STATE: (topics.TETHER_STATE_TYPE, end, True),
-        topics.TENSION_COMMAND: (topics.TENSION_COMMAND_TYPE, end, True),
+        contract.CLOCK: (contract.TYPES[contract.CLOCK], end, True),
+        contract.TETHER_STATE: (contract.TETHER_STATE_TYPE, end, True),
+        contract.TENSION_COMMAND: (contract.TENSION_COMMAND_TYPE, end, True),
     }
 
 

@@ -26,7 +26,7 @@ from sensor_msgs.msg import MagneticField
 from spacecraft_sim.dynamics import HOLDS
 from spacecraft_sim.plant import HELD_INPUT_SOURCES, HeldDipole, Plant, exchanged_sources, sum_torques
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 
@@ -44,7 +44,7 @@ DEFAULTS: dict[str, Any] = {
     "min_clock_subscribers": 1,
     "min_state_subscribers": 0,
     "wait_for_recorder": False,
-    "environment_probe": topics.ORBIT,
+    "environment_probe": contract.ORBIT,
     "command_lag_steps": -1,  # >= 0: the magnetic actuator's commands are awaited with this lag
 }
 
@@ -66,20 +66,20 @@ class PlantNode(PlantBase):
         self.min_clock_subs = int(p("min_clock_subscribers"))
         self.min_state_subs = int(p("min_state_subscribers"))
 
-        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
-        self.state_pub = self.create_publisher(Odometry, topics.STATE, DATA_QOS)
+        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
+        self.state_pub = self.create_publisher(Odometry, contract.STATE, DATA_QOS)
         self.torque_subs = {}
         self.torques: dict[int, dict[str, np.ndarray]] = {}
         for source in self.sources:
-            topic = topics.torque(source)
+            topic = contract.torque(source)
             self.torque_subs[source] = self.create_subscription(
                 WrenchStamped, topic, lambda m, s=source: self.on_torque(s, m), DATA_QOS
             )
         self.dipoles: dict[int, np.ndarray] = {}
         self.fields: dict[int, np.ndarray] = {}
         if self.held_inputs:
-            self.dipole_sub = self.create_subscription(Vector3Stamped, topics.APPLIED_DIPOLE, self.on_dipole, DATA_QOS)
-            self.field_sub = self.create_subscription(MagneticField, topics.MAGNETIC_FIELD, self.on_field, DATA_QOS)
+            self.dipole_sub = self.create_subscription(Vector3Stamped, contract.APPLIED_DIPOLE, self.on_dipole, DATA_QOS)
+            self.field_sub = self.create_subscription(MagneticField, contract.MAGNETIC_FIELD, self.on_field, DATA_QOS)
         self.env_probe = p("environment_probe")
         self.env_seen_ns = -1
         if self.env_probe:
@@ -88,24 +88,24 @@ class PlantNode(PlantBase):
         self.command_lag = int(p("command_lag_steps"))
         self.command_seen_ns = -1
         if self.command_lag >= 0:
-            self.create_subscription(Vector3Stamped, topics.DIPOLE_COMMAND, self.on_command_probe, DATA_QOS)
+            self.create_subscription(Vector3Stamped, contract.DIPOLE_COMMAND, self.on_command_probe, DATA_QOS)
 
     # --- start-up: every consumer and producer matched before t0 ------------------------------
     def waiting_for(self) -> list[str]:
         missing = []
         if self.clock_pub.get_subscription_count() < self.min_clock_subs:
-            missing.append(f"a subscriber to {topics.CLOCK} (the environment node)")
+            missing.append(f"a subscriber to {contract.CLOCK} (the environment node)")
         if self.state_pub.get_subscription_count() < self.min_state_subs:
             n = self.state_pub.get_subscription_count()
-            missing.append(f"{self.min_state_subs - n} more subscriber(s) to {topics.STATE}")
+            missing.append(f"{self.min_state_subs - n} more subscriber(s) to {contract.STATE}")
         for source, sub in self.torque_subs.items():
             if sub.get_publisher_count() < 1:
-                missing.append(f"a publisher of {topics.torque(source)} (node torque_{source})")
+                missing.append(f"a publisher of {contract.torque(source)} (node torque_{source})")
         if self.held_inputs:
             if self.dipole_sub.get_publisher_count() < 1:
-                missing.append(f"a publisher of {topics.APPLIED_DIPOLE} (node torque_magnetic_actuator)")
+                missing.append(f"a publisher of {contract.APPLIED_DIPOLE} (node torque_magnetic_actuator)")
             if self.field_sub.get_publisher_count() < 1:
-                missing.append(f"a publisher of {topics.MAGNETIC_FIELD} (node environment)")
+                missing.append(f"a publisher of {contract.MAGNETIC_FIELD} (node environment)")
         return missing
 
     def begin(self) -> None:
@@ -129,12 +129,12 @@ class PlantNode(PlantBase):
         needed_cmd = self.t_ns - (1 + self.command_lag) * self.step_ns
         if self.command_lag >= 0 and "magnetic_actuator" in silent and needed_cmd >= 0 and self.command_seen_ns < needed_cmd:
             return (
-                f"no {topics.DIPOLE_COMMAND} stamped t = {needed_cmd * 1e-9:.3f} s within {timeout:g} s: "
+                f"no {contract.DIPOLE_COMMAND} stamped t = {needed_cmd * 1e-9:.3f} s within {timeout:g} s: "
                 "the controller is silent (node 'controller', or your external controller: see "
                 "msgs_doc/topics/control_dipole.md)"
             )
         if silent:
-            names = ", ".join(f"'torque_{s}' ({topics.torque(s)})" for s in silent)
+            names = ", ".join(f"'torque_{s}' ({contract.torque(s)})" for s in silent)
             return f"no torque for t = {t:.3f} s within {timeout:g} s from node(s) {names}"
         if self.wait_for_recorder:
             return self.recorder_stall()

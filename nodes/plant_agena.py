@@ -27,7 +27,7 @@ from sensor_msgs.msg import JointState, TimeReference
 from spacecraft_sim.agena.simulate import AgenaStepper
 from spacecraft_sim.scenario import loads
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 
@@ -61,35 +61,35 @@ class AgenaPlantNode(PlantBase):
         self.min_attitude_subs = int(p("min_attitude_subscribers"))
         self.min_gimbal_subs = int(p("min_gimbal_subscribers"))
         self.wait_for_controller = bool(p("wait_for_controller"))
-        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
-        self.state_pub = self.create_publisher(Odometry, topics.STATE, DATA_QOS)
-        self.attitude_pub = self.create_publisher(Odometry, topics.ORBIT_ATTITUDE, DATA_QOS)
-        self.gimbal_pub = self.create_publisher(JointState, topics.GIMBALS, DATA_QOS)
-        self.wall_pub = self.create_publisher(TimeReference, topics.WALL_CLOCK, DATA_QOS)
+        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
+        self.state_pub = self.create_publisher(Odometry, contract.STATE, DATA_QOS)
+        self.attitude_pub = self.create_publisher(Odometry, contract.ORBIT_ATTITUDE, DATA_QOS)
+        self.gimbal_pub = self.create_publisher(JointState, contract.GIMBALS, DATA_QOS)
+        self.wall_pub = self.create_publisher(TimeReference, contract.WALL_CLOCK, DATA_QOS)
         self.torques: dict[int, dict[str, np.ndarray]] = {}
         self.torque_subs = {
-            s: self.create_subscription(WrenchStamped, topics.torque(s), lambda m, s=s: self.on_torque(s, m), DATA_QOS)
+            s: self.create_subscription(WrenchStamped, contract.torque(s), lambda m, s=s: self.on_torque(s, m), DATA_QOS)
             for s in self.sources
         }
         self.commands: dict[int, np.ndarray] = {}
-        self.command_sub = self.create_subscription(JointState, topics.GIMBAL_TORQUE_COMMAND, self.on_command, DATA_QOS)
+        self.command_sub = self.create_subscription(JointState, contract.GIMBAL_TORQUE_COMMAND, self.on_command, DATA_QOS)
 
     def physics(self) -> dict[str, Any]:
         return {}  # the rigid-body summary (spin axis, rpm) does not apply; agena-report reads the bag
 
     def waiting_for(self) -> list[str]:
         missing = []
-        for pub, n, what in ((self.clock_pub, self.min_clock_subs, topics.CLOCK),
-                             (self.attitude_pub, self.min_attitude_subs, topics.ORBIT_ATTITUDE),
-                             (self.gimbal_pub, self.min_gimbal_subs, topics.GIMBALS)):
+        for pub, n, what in ((self.clock_pub, self.min_clock_subs, contract.CLOCK),
+                             (self.attitude_pub, self.min_attitude_subs, contract.ORBIT_ATTITUDE),
+                             (self.gimbal_pub, self.min_gimbal_subs, contract.GIMBALS)):
             have = pub.get_subscription_count()
             if have < n:
                 missing.append(f"{n - have} more subscriber(s) to {what}")
         for source, sub in self.torque_subs.items():
             if sub.get_publisher_count() < 1:
-                missing.append(f"a publisher of {topics.torque(source)} (node torque_{source})")
+                missing.append(f"a publisher of {contract.torque(source)} (node torque_{source})")
         if self.wait_for_controller and self.command_sub.get_publisher_count() < 1:
-            missing.append(f"a publisher of {topics.GIMBAL_TORQUE_COMMAND} (node controller)")
+            missing.append(f"a publisher of {contract.GIMBAL_TORQUE_COMMAND} (node controller)")
         return missing
 
     def begin(self) -> None:
@@ -103,12 +103,12 @@ class AgenaPlantNode(PlantBase):
         t = self.t_ns * 1e-9
         silent = [s for s in self.sources if s not in self.torques.get(self.t_ns, {})]
         if silent:
-            names = ", ".join(f"'torque_{s}' ({topics.torque(s)})" for s in silent)
+            names = ", ".join(f"'torque_{s}' ({contract.torque(s)})" for s in silent)
             extra = (" (it waits for /control/dipole: the controller is silent?)"
                      if "residual_magnetic" in silent else "")
             return f"no torque for t = {t:.3f} s within {timeout:g} s from node(s) {names}{extra}"
         if self.t_ns not in self.commands:
-            return (f"no {topics.GIMBAL_TORQUE_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller "
+            return (f"no {contract.GIMBAL_TORQUE_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller "
                     "is silent (node 'controller', or your external controller: see msgs_doc/topics/agena.md)")
         if self.wait_for_recorder:
             return self.recorder_stall()
@@ -126,7 +126,7 @@ class AgenaPlantNode(PlantBase):
         if t_ns < self.t_ns:
             return
         if list(msg.name) != self.names or len(msg.effort) != len(self.names):
-            self.fail(f"{topics.GIMBAL_TORQUE_COMMAND} stamped t = {t_ns * 1e-9:.3f} s: expected joints "
+            self.fail(f"{contract.GIMBAL_TORQUE_COMMAND} stamped t = {t_ns * 1e-9:.3f} s: expected joints "
                       f"{self.names} with one effort each, got {list(msg.name)} with {len(msg.effort)}")
             return
         self.commands[t_ns] = np.array(msg.effort, dtype=float)

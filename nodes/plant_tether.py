@@ -23,7 +23,7 @@ from sensor_msgs.msg import JointState
 from spacecraft_sim.scenario import loads
 from spacecraft_sim.tether_plant import TetherPlant
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_stamp, stamp_ns
 from .main import run_node
 
@@ -50,20 +50,20 @@ class TetherPlantNode(PlantBase):
         self.min_clock_subs = int(p("min_clock_subscribers"))
         self.min_state_subs = int(p("min_state_subscribers"))
         self.wait_for_controller = bool(p("wait_for_controller"))
-        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
-        self.state_pub = self.create_publisher(JointState, topics.TETHER_STATE, DATA_QOS)
+        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
+        self.state_pub = self.create_publisher(JointState, contract.TETHER_STATE, DATA_QOS)
         self.commands: dict[int, float] = {}
-        self.command_sub = self.create_subscription(WrenchStamped, topics.TENSION_COMMAND, self.on_command, DATA_QOS)
+        self.command_sub = self.create_subscription(WrenchStamped, contract.TENSION_COMMAND, self.on_command, DATA_QOS)
 
     def waiting_for(self) -> list[str]:
         missing = []
         if self.clock_pub.get_subscription_count() < self.min_clock_subs:
-            missing.append(f"a subscriber to {topics.CLOCK} (the recorder)")
+            missing.append(f"a subscriber to {contract.CLOCK} (the recorder)")
         n = self.state_pub.get_subscription_count()
         if n < self.min_state_subs:
-            missing.append(f"{self.min_state_subs - n} more subscriber(s) to {topics.TETHER_STATE}")
+            missing.append(f"{self.min_state_subs - n} more subscriber(s) to {contract.TETHER_STATE}")
         if self.wait_for_controller and self.command_sub.get_publisher_count() < 1:
-            missing.append(f"a publisher of {topics.TENSION_COMMAND} (node controller)")
+            missing.append(f"a publisher of {contract.TENSION_COMMAND} (node controller)")
         return missing
 
     def begin(self) -> None:
@@ -76,7 +76,7 @@ class TetherPlantNode(PlantBase):
     def describe_stall(self, timeout: float) -> str:
         t = self.t_ns * 1e-9
         if self.t_ns not in self.commands:
-            return (f"no {topics.TENSION_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller is "
+            return (f"no {contract.TENSION_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller is "
                     "silent (node 'controller', or your external controller: see msgs_doc/topics/tether.md)")
         if self.wait_for_recorder:
             return self.recorder_stall()

@@ -23,7 +23,7 @@ from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class, set_stamp
 from .main import run_node
 from .windows import pack, unpack
@@ -60,16 +60,16 @@ class WindowedPlantNode(PlantBase):
                                    int(p("window_steps")), float(p("tolerance")))
         self.sources = sorted(s for s in p("torque_sources") if s)
         self.min_stage_subs = int(p("min_stage_subscribers"))
-        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, DATA_QOS)
-        self.stages_pub = self.create_publisher(Float64MultiArray, topics.PLANT_STAGES, DATA_QOS)
-        self.trajectory_pub = self.create_publisher(Float64MultiArray, topics.PLANT_TRAJECTORY, DATA_QOS)
+        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
+        self.stages_pub = self.create_publisher(Float64MultiArray, contract.PLANT_STAGES, DATA_QOS)
+        self.trajectory_pub = self.create_publisher(Float64MultiArray, contract.PLANT_TRAJECTORY, DATA_QOS)
         self.torque_subs = {
-            s: self.create_subscription(Float64MultiArray, topics.torque_stages(s), lambda m, s=s: self.on_torque(s, m),
+            s: self.create_subscription(Float64MultiArray, contract.torque_stages(s), lambda m, s=s: self.on_torque(s, m),
                                         DATA_QOS)
             for s in self.sources
         }
         self.env_seen_ns = -1
-        self.env_sub = self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_probe, DATA_QOS)
+        self.env_sub = self.create_subscription(Float64MultiArray, contract.ENV_STAGES, self.on_env_probe, DATA_QOS)
         self.min_trajectory_subs = int(p("min_trajectory_subscribers"))
         self.publisher_probes = {}
         for spec in (s for s in p("wait_for_publishers") if s):
@@ -84,13 +84,13 @@ class WindowedPlantNode(PlantBase):
         missing = []
         if self.stages_pub.get_subscription_count() < self.min_stage_subs:
             n = self.stages_pub.get_subscription_count()
-            missing.append(f"{self.min_stage_subs - n} more subscriber(s) to {topics.PLANT_STAGES}")
+            missing.append(f"{self.min_stage_subs - n} more subscriber(s) to {contract.PLANT_STAGES}")
         for source, sub in self.torque_subs.items():
             if sub.get_publisher_count() < 1:
-                missing.append(f"a publisher of {topics.torque_stages(source)} (node torque_{source})")
+                missing.append(f"a publisher of {contract.torque_stages(source)} (node torque_{source})")
         n = self.trajectory_pub.get_subscription_count()
         if n < self.min_trajectory_subs:
-            missing.append(f"{self.min_trajectory_subs - n} more subscriber(s) to {topics.PLANT_TRAJECTORY} (the sensors)")
+            missing.append(f"{self.min_trajectory_subs - n} more subscriber(s) to {contract.PLANT_TRAJECTORY} (the sensors)")
         for name, sub in self.publisher_probes.items():
             if sub.get_publisher_count() < 1:
                 missing.append(f"a publisher of {name}")
@@ -108,11 +108,11 @@ class WindowedPlantNode(PlantBase):
     def describe_stall(self, timeout: float) -> str:
         t = self.t_ns * 1e-9
         if self.steps >= 0 and self.env_seen_ns < self.t_ns:
-            return (f"no {topics.ENV_STAGES} for the window at t = {t:.3f} s within {timeout:g} s: "
+            return (f"no {contract.ENV_STAGES} for the window at t = {t:.3f} s within {timeout:g} s: "
                     "node 'environment' is silent (the torque nodes wait for it)")
         silent = [s for s in self.sources if s not in self.answers]
         if self.steps >= 0 and silent:
-            names = ", ".join(f"'torque_{s}' ({topics.torque_stages(s)})" for s in silent)
+            names = ", ".join(f"'torque_{s}' ({contract.torque_stages(s)})" for s in silent)
             return f"no torque for the window at t = {t:.3f} s (pass {self.plant.passes}) within {timeout:g} s from node(s) {names}"
         if self.wait_for_recorder:
             return self.recorder_stall()

@@ -23,7 +23,7 @@ from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim.bag.writer import BagWriter
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, QOS_DICT, RECORDER_WINDOW, RECORDER_WINDOWS, SimNode, message_class, set_stamp
 from .main import run_node
 from .windows import unpack
@@ -76,7 +76,7 @@ class RecorderNode(SimNode):
                                 time_offset_ns=offset)
         self.last: dict[str, int] = {}
         self.counts: dict[str, int] = {}
-        self.progress_pub = self.create_publisher(Clock, topics.RECORDER_PROGRESS, DATA_QOS)
+        self.progress_pub = self.create_publisher(Clock, contract.RECORDER_PROGRESS, DATA_QOS)
         self.final: dict[str, int] = {}
         self.lockstep: list[str] = []
         self.acked = self.pending = -1
@@ -134,7 +134,7 @@ class RecorderNode(SimNode):
         self.counts[topic] += 1
         if t_ns > self.last[topic]:
             self.last[topic] = t_ns
-        if topic in self.lockstep or not self.lockstep and topic == topics.STATE:
+        if topic in self.lockstep or not self.lockstep and topic == contract.STATE:
             self.acknowledge(min(self.last[t] for t in self.lockstep) if self.lockstep else t_ns)
         if self.end_ns >= 0 and not self.finished and all(v >= self.final[t] for t, v in self.last.items()):
             self.finished = True
@@ -199,8 +199,8 @@ class WindowRecords:
         self.h_ns = h_ns
         self.every = max(1, record_every)
         self.sources = sources
-        self.window_topics = {topics.PLANT_STAGES, topics.PLANT_TRAJECTORY, topics.ENV_STAGES,
-                              *(topics.torque_stages(s) for s in sources)}
+        self.window_topics = {contract.PLANT_STAGES, contract.PLANT_TRAJECTORY, contract.ENV_STAGES,
+                              *(contract.torque_stages(s) for s in sources)}
         eci = {"header.frame_id": "eci"}
         self.state_t = CdrTemplate(Odometry, {"header.frame_id": "eci", "child_frame_id": "body"},
                                    ["pose.pose.orientation.w", *vf("pose.pose.orientation"), *vf("twist.twist.angular")])
@@ -223,11 +223,11 @@ class WindowRecords:
             self.rec.wrote(topic, w.t0_ns)
         if w.t0_ns < self.next_t0:
             return
-        if topic == topics.ENV_STAGES:
+        if topic == contract.ENV_STAGES:
             self.env[w.t0_ns] = w
-        elif topic == topics.PLANT_TRAJECTORY:
+        elif topic == contract.PLANT_TRAJECTORY:
             self.trajectory[w.t0_ns] = w
-        elif topic != topics.PLANT_STAGES:
+        elif topic != contract.PLANT_STAGES:
             self.torques[(topic, w.t0_ns, w.pass_index)] = w
         self.flush()
 
@@ -237,7 +237,7 @@ class WindowRecords:
             traj, env = self.trajectory.get(t0), self.env.get(t0)
             if traj is None or env is None:
                 return
-            keys = [(topics.torque_stages(s), t0, traj.pass_index) for s in self.sources]
+            keys = [(contract.torque_stages(s), t0, traj.pass_index) for s in self.sources]
             if any(k not in self.torques for k in keys):
                 return
             self.write_samples(traj, env, [self.torques[k] for k in keys])
@@ -260,23 +260,23 @@ class WindowRecords:
         stamps = traj.t0_ns + i * self.h_ns
         x = traj.rows[i]
         e = env.rows[2 * i]
-        out = [(topics.STATE, self.state_t.many(stamps, {
+        out = [(contract.STATE, self.state_t.many(stamps, {
             "pose.pose.orientation.w": x[:, 0], "pose.pose.orientation.x": x[:, 1], "pose.pose.orientation.y": x[:, 2],
             "pose.pose.orientation.z": x[:, 3], "twist.twist.angular.x": x[:, 4], "twist.twist.angular.y": x[:, 5],
             "twist.twist.angular.z": x[:, 6]}))]
         for source, w in zip(self.sources, torques):
             t = w.rows[4 * i] if traj.steps else w.rows[:1]
-            out.append((topics.torque(source), self.torque_t.many(stamps, {
+            out.append((contract.torque(source), self.torque_t.many(stamps, {
                 "wrench.torque.x": t[:, 0], "wrench.torque.y": t[:, 1], "wrench.torque.z": t[:, 2]})))
-        out.append((topics.ORBIT, self.orbit_t.many(stamps, {
+        out.append((contract.ORBIT, self.orbit_t.many(stamps, {
             "pose.pose.position.x": e[:, 0], "pose.pose.position.y": e[:, 1], "pose.pose.position.z": e[:, 2],
             "twist.twist.linear.x": e[:, 3], "twist.twist.linear.y": e[:, 4], "twist.twist.linear.z": e[:, 5]})))
-        out.append((topics.MAGNETIC_FIELD, self.field_t.many(stamps, {
+        out.append((contract.MAGNETIC_FIELD, self.field_t.many(stamps, {
             "magnetic_field.x": e[:, 6], "magnetic_field.y": e[:, 7], "magnetic_field.z": e[:, 8]})))
-        out.append((topics.SUN_DIRECTION, self.vector_t.many(stamps, {"vector.x": e[:, 9], "vector.y": e[:, 10], "vector.z": e[:, 11]})))
-        out.append((topics.SOLAR_PRESSURE, self.pressure_t.many(stamps, {"fluid_pressure": e[:, 12]})))
-        out.append((topics.AIR_VELOCITY, self.vector_t.many(stamps, {"vector.x": e[:, 13], "vector.y": e[:, 14], "vector.z": e[:, 15]})))
-        out.append((topics.DYNAMIC_PRESSURE, self.pressure_t.many(stamps, {"fluid_pressure": e[:, 16]})))
+        out.append((contract.SUN_DIRECTION, self.vector_t.many(stamps, {"vector.x": e[:, 9], "vector.y": e[:, 10], "vector.z": e[:, 11]})))
+        out.append((contract.SOLAR_PRESSURE, self.pressure_t.many(stamps, {"fluid_pressure": e[:, 12]})))
+        out.append((contract.AIR_VELOCITY, self.vector_t.many(stamps, {"vector.x": e[:, 13], "vector.y": e[:, 14], "vector.z": e[:, 15]})))
+        out.append((contract.DYNAMIC_PRESSURE, self.pressure_t.many(stamps, {"fluid_pressure": e[:, 16]})))
         write = self.rec.writer.write
         for n, stamp in enumerate(stamps.tolist()):
             for topic, rows in out:

@@ -30,6 +30,7 @@ from typing import Any
 
 import yaml
 
+from spacecraft_sim import contract
 from spacecraft_sim.scenario import Scenario
 
 from . import domain
@@ -577,9 +578,9 @@ class _ClockMonitor:
         self.node = Node("runner_monitor", context=self.context, start_parameter_services=False, enable_rosout=False)
         self.t_s = 0.0
         qos = QoSProfile(depth=1, reliability=QoSReliabilityPolicy.BEST_EFFORT)
-        self.node.create_subscription(Clock, "/clock", self._on_clock, qos)
+        self.node.create_subscription(Clock, contract.CLOCK, self._on_clock, qos)
         self.recorded_s = -1.0  # the recorder's last acknowledgement: every step up to it is on disk
-        self.node.create_subscription(Clock, "/recorder/progress", self._on_progress, qos)
+        self.node.create_subscription(Clock, contract.RECORDER_PROGRESS, self._on_progress, qos)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
 

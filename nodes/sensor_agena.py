@@ -25,7 +25,7 @@ from sensor_msgs.msg import JointState
 
 from spacecraft_sim.agena.simulate import AgenaSensors
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, quat_from_msg, set_stamp, set_vec, stamp_ns
 from .torque_agena import scenario_of
 
@@ -43,11 +43,11 @@ class AgenaSensorNode(SimNode):
         self.n_cmg = len(s.craft.cmgs)
         self.done = -1
         msg_type = JointState if self.sensor == "gimbals" else Vector3Stamped
-        self.pub = self.create_publisher(msg_type, f"/sensors/{self.sensor}", DATA_QOS)
+        self.pub = self.create_publisher(msg_type, contract.sensor(self.sensor), DATA_QOS)
         if self.sensor == "gimbals":
-            self.create_subscription(JointState, topics.GIMBALS, self.on_gimbals, DATA_QOS)
+            self.create_subscription(JointState, contract.GIMBALS, self.on_gimbals, DATA_QOS)
         else:
-            self.create_subscription(Odometry, topics.ORBIT_ATTITUDE, self.on_attitude, DATA_QOS)
+            self.create_subscription(Odometry, contract.ORBIT_ATTITUDE, self.on_attitude, DATA_QOS)
 
     def _state(self, q: np.ndarray | None = None, sigma: np.ndarray | None = None) -> np.ndarray:
         x = np.zeros(7 + self.n_cmg)

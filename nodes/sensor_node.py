@@ -25,9 +25,9 @@ from spacecraft_sim.sensors.mapper_steps import window_transits
 from spacecraft_sim.sensors.registry import build_sensor, published_vector
 from spacecraft_sim.window import env_at
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
-from .torque_node import FIELD_TOPIC, environment_from_messages
+from .torque_node import environment_from_messages
 from .windows import unpack
 
 TRANSIT = struct.Struct("<dIIf")
@@ -46,21 +46,6 @@ def transit_stamp(time_s: float) -> int:
     return max(0, round(time_s * 1e9))
 
 
-def sensor_topic(name: str) -> str:
-    return f"/sensors/{name}"
-
-
-SENSOR_TYPES = {
-    "magnetometer": "sensor_msgs/msg/MagneticField",
-    "horizon": "geometry_msgs/msg/Vector3Stamped",
-    "spinner_horizon": "geometry_msgs/msg/Vector3Stamped",
-    "sun_sensor": "geometry_msgs/msg/Vector3Stamped",
-    "sun_mapper": "sensor_msgs/msg/PointCloud2",
-    "star_mapper": "sensor_msgs/msg/PointCloud2",
-    "gyro": "sensor_msgs/msg/Imu",
-}
-
-
 BASE_PARAMETERS: dict[str, Any] = {"seed": 0, "step_ns": 100_000_000, "exchange": "held",
                                    "integration_step_ns": 100_000_000}
 """Every sensor node's parameters besides its sensor's."""
@@ -77,17 +62,17 @@ class SensorNode(SimNode):
         params = {k: self.param(k) for k in self.defaults}
         self.model = build_sensor(self.sensor, params, int(self.param("seed")), self.step_ns * 1e-9)
         self.noise_std = float(params.get("noise_std", 0.0))
-        self.topic = sensor_topic(self.sensor)
-        self.pub = self.create_publisher(message_class(SENSOR_TYPES[self.sensor]), self.topic, DATA_QOS)
+        self.topic = contract.sensor(self.sensor)
+        self.pub = self.create_publisher(message_class(contract.SENSOR_TYPES[self.sensor]), self.topic, DATA_QOS)
         self.previous: tuple[float, np.ndarray] | None = None
         if self.param("exchange") == "stages":
             self._windowed()
             return
-        env_topics = tuple(dict.fromkeys(FIELD_TOPIC[f] for f in self.model.needs))  # may be empty
-        self.inputs = StampedInputs((topics.STATE, *env_topics))
-        self.create_subscription(Odometry, topics.STATE, lambda m: self.on_input(topics.STATE, m), DATA_QOS)
+        env_topics = tuple(dict.fromkeys(contract.FIELD_TOPIC[f] for f in self.model.needs))  # may be empty
+        self.inputs = StampedInputs((contract.STATE, *env_topics))
+        self.create_subscription(Odometry, contract.STATE, lambda m: self.on_input(contract.STATE, m), DATA_QOS)
         for topic in env_topics:
-            cls = message_class(topics.ENVIRONMENT_TOPICS[topic])
+            cls = message_class(contract.ENVIRONMENT_TOPICS[topic])
             self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
 
     # --- the windowed exchange: sample the converged trajectory (msgs_doc/topics/windows.md) ----
@@ -96,8 +81,8 @@ class SensorNode(SimNode):
         self.trajectories: dict[int, Any] = {}
         self.env_windows: dict[int, Any] = {}
         self.sampled = -1
-        self.create_subscription(Float64MultiArray, topics.PLANT_TRAJECTORY, self.on_trajectory, DATA_QOS)
-        self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_stages, DATA_QOS)
+        self.create_subscription(Float64MultiArray, contract.PLANT_TRAJECTORY, self.on_trajectory, DATA_QOS)
+        self.create_subscription(Float64MultiArray, contract.ENV_STAGES, self.on_env_stages, DATA_QOS)
 
     def on_trajectory(self, msg: Any) -> None:
         w = unpack(msg)
@@ -134,7 +119,7 @@ class SensorNode(SimNode):
         stepped = self.param("exchange") == "stages" and self.model.read_steps is not None
         if not stepped or self.pub.wait_for_all_acked(Duration(seconds=0)):
             super()._watch_for_the_end()
-        elif self.count_publishers(topics.CLOCK):
+        elif self.count_publishers(contract.CLOCK):
             self._clock_seen = True
 
     def publish_transits(self, traj: Any, env: Any) -> None:
@@ -159,7 +144,7 @@ class SensorNode(SimNode):
     def on_input(self, topic: str, msg: Any) -> None:
         self.inputs.add(topic, stamp_ns(msg.header.stamp), msg)
         for t_ns, msgs in self.inputs.complete():
-            state = msgs[topics.STATE]
+            state = msgs[contract.STATE]
             self.sample(t_ns, quat_from_msg(state.pose.pose.orientation), vec(state.twist.twist.angular),
                         environment_from_messages(msgs))
 

@@ -24,16 +24,16 @@ from rosgraph_msgs.msg import Clock
 from spacecraft_sim.agena.simulate import AgenaTorques
 from spacecraft_sim.scenario import load, loads
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, StampedInputs, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 
 DEFAULTS: dict[str, Any] = {"scenario": "", "scenario_text": ""}
 INPUTS = {
-    "aerodynamic": (topics.ORBIT_ATTITUDE,),
-    "solar_series": (topics.CLOCK,),
-    "residual_magnetic": (topics.ORBIT_ATTITUDE, topics.DIPOLE_COMMAND),
+    "aerodynamic": (contract.ORBIT_ATTITUDE,),
+    "solar_series": (contract.CLOCK,),
+    "residual_magnetic": (contract.ORBIT_ATTITUDE, contract.DIPOLE_COMMAND),
 }
-_TYPES = {topics.ORBIT_ATTITUDE: Odometry, topics.CLOCK: Clock, topics.DIPOLE_COMMAND: Vector3Stamped}
+_TYPES = {contract.ORBIT_ATTITUDE: Odometry, contract.CLOCK: Clock, contract.DIPOLE_COMMAND: Vector3Stamped}
 
 
 def scenario_of(node: SimNode) -> Any:
@@ -47,17 +47,17 @@ class AgenaTorqueNode(SimNode):
     def __init__(self, **kwargs: Any):
         super().__init__(f"torque_{self.source}", DEFAULTS, **kwargs)
         self.model = AgenaTorques(scenario_of(self), self.source)
-        self.pub = self.create_publisher(WrenchStamped, topics.torque(self.source), DATA_QOS)
+        self.pub = self.create_publisher(WrenchStamped, contract.torque(self.source), DATA_QOS)
         self.inputs = StampedInputs(INPUTS[self.source])
         for topic in INPUTS[self.source]:
             self.create_subscription(_TYPES[topic], topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
 
     def on_input(self, topic: str, msg: Any) -> None:
-        t_ns = stamp_ns(msg.clock if topic == topics.CLOCK else msg.header.stamp)
+        t_ns = stamp_ns(msg.clock if topic == contract.CLOCK else msg.header.stamp)
         self.inputs.add(topic, t_ns, msg)
         for t, msgs in self.inputs.complete():
-            q = quat_from_msg(msgs[topics.ORBIT_ATTITUDE].pose.pose.orientation) if topics.ORBIT_ATTITUDE in msgs else None
-            dipole = vec(msgs[topics.DIPOLE_COMMAND].vector) if topics.DIPOLE_COMMAND in msgs else None
+            q = quat_from_msg(msgs[contract.ORBIT_ATTITUDE].pose.pose.orientation) if contract.ORBIT_ATTITUDE in msgs else None
+            dipole = vec(msgs[contract.DIPOLE_COMMAND].vector) if contract.DIPOLE_COMMAND in msgs else None
             out = WrenchStamped()
             set_stamp(out.header.stamp, t)
             out.header.frame_id = "body"

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 
-from . import topics
+from spacecraft_sim import contract
 from spacecraft_sim.torques import actuator_from_params
 
 from .common import DATA_QOS, set_stamp, set_vec, stamp_ns, vec
@@ -39,12 +39,12 @@ class MagneticActuatorNode(TorqueNode):
         self.step_ns = int(self.get_parameter("step_ns").value)
         self.lag_ns = (1 + int(self.param("latency_steps"))) * self.step_ns
         self.actuator = actuator_from_params({k: self.param(k) for k in DEFAULTS})
-        self.dipole_pub = self.create_publisher(Vector3Stamped, topics.APPLIED_DIPOLE, DATA_QOS)
+        self.dipole_pub = self.create_publisher(Vector3Stamped, contract.APPLIED_DIPOLE, DATA_QOS)
         self.commands: dict[int, np.ndarray] = {}
         self.held: list[tuple[int, dict[str, Any]]] = []
         self.windowed = self.param("exchange") == "stages"
         self.applied_ns = -1
-        self.create_subscription(Vector3Stamped, topics.DIPOLE_COMMAND, self.on_command, DATA_QOS)
+        self.create_subscription(Vector3Stamped, contract.DIPOLE_COMMAND, self.on_command, DATA_QOS)
 
     def window_inputs(self, t0_ns: int) -> dict[str, Any] | None:
         """The windowed exchange: the dipole held over the window at ``t0_ns`` (a window is one

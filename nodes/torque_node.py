@@ -18,38 +18,26 @@ from spacecraft_sim.torques import build_source
 from spacecraft_sim.window import TORQUE_COLUMNS, EnvRows, stage_grid
 from std_msgs.msg import Float64MultiArray
 
-from . import topics
+from spacecraft_sim import contract
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .windows import pack, unpack
-
-FIELD_TOPIC = {
-    "r": topics.ORBIT,
-    "v": topics.ORBIT,
-    "b_eci": topics.MAGNETIC_FIELD,
-    "sun_direction": topics.SUN_DIRECTION,
-    "solar_pressure": topics.SOLAR_PRESSURE,
-    "air_velocity": topics.AIR_VELOCITY,
-    "dynamic_pressure": topics.DYNAMIC_PRESSURE,
-}
-"""Environment field -> the topic that carries it."""
-
 
 def environment_from_messages(msgs: dict[str, Any]) -> SimpleNamespace:
     """The environment at one stamp, rebuilt from whichever ``/env/*`` messages are present."""
     env = SimpleNamespace()
-    if topics.ORBIT in msgs:
-        env.r = vec(msgs[topics.ORBIT].pose.pose.position)
-        env.v = vec(msgs[topics.ORBIT].twist.twist.linear)
-    if topics.MAGNETIC_FIELD in msgs:
-        env.b_eci = vec(msgs[topics.MAGNETIC_FIELD].magnetic_field)
-    if topics.SUN_DIRECTION in msgs:
-        env.sun_direction = vec(msgs[topics.SUN_DIRECTION].vector)
-    if topics.SOLAR_PRESSURE in msgs:
-        env.solar_pressure = msgs[topics.SOLAR_PRESSURE].fluid_pressure
-    if topics.AIR_VELOCITY in msgs:
-        env.air_velocity = vec(msgs[topics.AIR_VELOCITY].vector)
-    if topics.DYNAMIC_PRESSURE in msgs:
-        env.dynamic_pressure = msgs[topics.DYNAMIC_PRESSURE].fluid_pressure
+    if contract.ORBIT in msgs:
+        env.r = vec(msgs[contract.ORBIT].pose.pose.position)
+        env.v = vec(msgs[contract.ORBIT].twist.twist.linear)
+    if contract.MAGNETIC_FIELD in msgs:
+        env.b_eci = vec(msgs[contract.MAGNETIC_FIELD].magnetic_field)
+    if contract.SUN_DIRECTION in msgs:
+        env.sun_direction = vec(msgs[contract.SUN_DIRECTION].vector)
+    if contract.SOLAR_PRESSURE in msgs:
+        env.solar_pressure = msgs[contract.SOLAR_PRESSURE].fluid_pressure
+    if contract.AIR_VELOCITY in msgs:
+        env.air_velocity = vec(msgs[contract.AIR_VELOCITY].vector)
+    if contract.DYNAMIC_PRESSURE in msgs:
+        env.dynamic_pressure = msgs[contract.DYNAMIC_PRESSURE].fluid_pressure
     return env
 
 
@@ -67,24 +55,24 @@ class TorqueNode(SimNode):
         if self.param("exchange") == "stages":
             self._windowed()
             return
-        env_topics = tuple(dict.fromkeys(FIELD_TOPIC[f] for f in self.model.needs))
-        self.topic = topics.torque(self.source)
+        env_topics = tuple(dict.fromkeys(contract.FIELD_TOPIC[f] for f in self.model.needs))
+        self.topic = contract.torque(self.source)
         self.pub = self.create_publisher(WrenchStamped, self.topic, DATA_QOS)
-        self.inputs = StampedInputs((topics.STATE, *env_topics))
-        self.create_subscription(Odometry, topics.STATE, lambda m: self.on_input(topics.STATE, m), DATA_QOS)
+        self.inputs = StampedInputs((contract.STATE, *env_topics))
+        self.create_subscription(Odometry, contract.STATE, lambda m: self.on_input(contract.STATE, m), DATA_QOS)
         for topic in env_topics:
-            cls = message_class(topics.ENVIRONMENT_TOPICS[topic])
+            cls = message_class(contract.ENVIRONMENT_TOPICS[topic])
             self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
 
     # --- the windowed exchange (msgs_doc/topics/windows.md) ------------------------------------
     def _windowed(self) -> None:
-        self.topic = topics.torque_stages(self.source)
+        self.topic = contract.torque_stages(self.source)
         self.pub = self.create_publisher(Float64MultiArray, self.topic, DATA_QOS)
         self.env_windows: dict[int, EnvRows] = {}
         self.stage_windows: dict[tuple[int, int], Any] = {}
         self.answered: tuple[int, int] = (-1, -1)
-        self.create_subscription(Float64MultiArray, topics.ENV_STAGES, self.on_env_stages, DATA_QOS)
-        self.create_subscription(Float64MultiArray, topics.PLANT_STAGES, self.on_plant_stages, DATA_QOS)
+        self.create_subscription(Float64MultiArray, contract.ENV_STAGES, self.on_env_stages, DATA_QOS)
+        self.create_subscription(Float64MultiArray, contract.PLANT_STAGES, self.on_plant_stages, DATA_QOS)
 
     def on_env_stages(self, msg: Float64MultiArray) -> None:
         w = unpack(msg)
@@ -125,7 +113,7 @@ class TorqueNode(SimNode):
 
     def publish_torque(self, t_ns: int, msgs: dict[str, Any], **extra: Any) -> None:
         """Call the model on one stamp's inputs (``extra``: more environment fields) and publish."""
-        state = msgs[topics.STATE]
+        state = msgs[contract.STATE]
         q = quat_from_msg(state.pose.pose.orientation)
         omega = vec(state.twist.twist.angular)
         env = environment_from_messages(msgs)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import atmosphere, sun
+from . import atmosphere, contract, sun
 from .constants import MU_EARTH, SOLAR_CONSTANT
 from .field import dipole_field_ecef, igrf_field_ecef
 from .frames import ecef_to_geodetic, eci_to_ecef_matrix
@@ -217,8 +217,8 @@ class EnvironmentModel:
         )
 
 
-ENV_BATCH = 1000
-"""Exchange steps per environment batch (the environment node and the plain loop share it)."""
+ENV_BATCH = contract.ENV_BATCH
+"""Exchange steps per environment batch (defined in :mod:`spacecraft_sim.contract`)."""
 
 
 class EnvironmentBatches:

@@ -16,12 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .environment import EnvironmentBatches, EnvironmentConfig, EnvironmentModel
-from .initial import initial_state, orbit_elements
+from . import contract
+from .environment import EnvironmentBatches, EnvironmentModel
+from .initial import initial_state
 from .plant import HeldDipole, Plant, exchanged_sources, sum_torques
 from .scenario import Scenario
 from .sensors.registry import build_sensor, published_vector, sensor_params
-from .timescales import parse_epoch
 from .torques import actuator_from_params, build_source, source_params
 
 CONTROL_SENSORS = ("magnetometer", "gyro", "spinner_horizon")
@@ -46,20 +46,8 @@ class Trajectory:
 
 
 def environment_model(scenario: Scenario) -> EnvironmentModel:
-    env = scenario.environment
-    return EnvironmentModel(
-        EnvironmentConfig(
-            epoch=parse_epoch(scenario.epoch),
-            elements=orbit_elements(scenario.orbit),
-            mu=scenario.orbit["gravitational_parameter"],
-            field_model=env["magnetic_field"],
-            shadow=env["shadow"],
-            atmosphere=env["atmosphere"],
-            corotating_atmosphere=env["corotating_atmosphere"],
-            solar_constant=env["solar_constant"],
-            solar_pressure_override=env["solar_pressure"],
-        )
-    )
+    """The scenario's environment, built as the environment node builds it (:mod:`.contract`)."""
+    return EnvironmentModel(contract.environment_config(contract.environment_parameters(scenario)))
 
 
 class _Loop:

@@ -20,9 +20,10 @@ from numpy.typing import NDArray
 
 from ..agena.closed_loop import libration_measures
 from ..agena.plant import AgenaPlant
+from ..contract import DIPOLE_COMMAND, GIMBALS, ORBIT_ATTITUDE, WALL_CLOCK
 
 Array = NDArray[np.float64]
-ANGLES_TOPICS = ("/plant/orbit_attitude", "/plant/gimbals", "/control/dipole", "/plant/wall_clock")
+ANGLES_TOPICS = (ORBIT_ATTITUDE, GIMBALS, DIPOLE_COMMAND, WALL_CLOCK)
 
 
 @dataclass
@@ -65,11 +66,11 @@ def read_agena_bag(path: str | Path) -> AgenaHistory:
         raise ValueError(f"{path}: fewer than two complete steps in the bag")
     rows = []
     for ts in stamps:
-        a, g = by["/plant/orbit_attitude"][ts], by["/plant/gimbals"][ts]
+        a, g = by[ORBIT_ATTITUDE][ts], by[GIMBALS][ts]
         o, w = a.pose.pose.orientation, a.twist.twist.angular
         rows.append([o.w, o.x, o.y, o.z, w.x, w.y, w.z, *g.position])
-    dip = np.array([[m.vector.x, m.vector.y, m.vector.z] for m in (by["/control/dipole"][ts] for ts in stamps)])
-    wall = np.array([m.time_ref.sec + 1e-9 * m.time_ref.nanosec for m in (by["/plant/wall_clock"][ts] for ts in stamps)])
+    dip = np.array([[m.vector.x, m.vector.y, m.vector.z] for m in (by[DIPOLE_COMMAND][ts] for ts in stamps)])
+    wall = np.array([m.time_ref.sec + 1e-9 * m.time_ref.nanosec for m in (by[WALL_CLOCK][ts] for ts in stamps)])
     return AgenaHistory(np.array(stamps, dtype=float) * 1e-9, np.array(rows), dip, wall, s)
 
 

@@ -12,11 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-STATE = "/plant/state"
-TORQUE_PREFIX = "/torque/"
-FIELD = "/env/magnetic_field"
-ORBIT = "/env/orbit"
-DIPOLE = "/control/dipole"
+from ..contract import DIPOLE_COMMAND as DIPOLE
+from ..contract import MAGNETIC_FIELD as FIELD
+from ..contract import ORBIT, STATE, TORQUE_PREFIX, TORQUE_TYPE
 
 
 @dataclass
@@ -52,7 +50,7 @@ def load_run(path: str | Path) -> RecordedRun:
     with AnyReader([path]) as reader:
         wanted = (STATE, FIELD, ORBIT, DIPOLE)
         conns = [c for c in reader.connections if c.topic in wanted
-                 or c.topic.startswith(TORQUE_PREFIX) and c.msgtype == "geometry_msgs/msg/WrenchStamped"]
+                 or c.topic.startswith(TORQUE_PREFIX) and c.msgtype == TORQUE_TYPE]
         if not any(c.topic == STATE for c in reader.connections):
             raise ValueError(f"{path}: no {STATE} topic in the bag")
         for con, _ts, raw in reader.messages(connections=conns):

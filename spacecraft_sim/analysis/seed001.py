@@ -284,14 +284,15 @@ def tether_plot(r: TetherReport, path: str | Path, title: str = "") -> Path:
 def tether_report_from_bag(path: str | Path) -> tuple[TetherReport, Any]:
     """The report of a recorded tether run (``/tether/state``, ``/control/tension``, its scenario)."""
     from ..scenario import loads
+    from ..contract import TENSION_COMMAND, TETHER_STATE
     from .bags import read_topics
 
-    msgs, text = read_topics(path, ("/tether/state", "/control/tension"))
+    msgs, text = read_topics(path, (TETHER_STATE, TENSION_COMMAND))
     s = loads(text)
     if getattr(s, "kind", "") != "tether":
         raise ValueError(f"{path}: not a tether run (kind: tether)")
-    state = {ts: m for ts, m in msgs["/tether/state"]}
-    tension = {ts: m.wrench.force.x for ts, m in msgs["/control/tension"]}
+    state = {ts: m for ts, m in msgs[TETHER_STATE]}
+    tension = {ts: m.wrench.force.x for ts, m in msgs[TENSION_COMMAND]}
     stamps = np.array(sorted(set(state) & set(tension)), dtype=np.int64)
     pos = np.array([state[k].position for k in stamps])
     vel = np.array([state[k].velocity for k in stamps])

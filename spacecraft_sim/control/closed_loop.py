@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -54,7 +53,6 @@ Array = NDArray[np.float64]
 __all__ = [
     "ClosedLoopConfig",
     "ClosedLoopResult",
-    "load_config",
     "make_controller",
     "reference_field_fn",
     "run_closed_loop",
@@ -281,16 +279,3 @@ def run_closed_loop(
         nominal_spin_rate=config.nominal_spin_rate,
         wall_time=_time.perf_counter() - wall0,
     )
-
-
-# --- draft scenario file ------------------------------------------------------------------------
-
-
-def load_config(path: str | Path) -> tuple[ClosedLoopConfig, dict[str, float]]:
-    """The closed-loop configuration of a scenario file (``scenarios/spinner_magnetic_control.yaml``)
-    and ``{"duration": s, "step": s}``, through the scenario loader."""
-    from ..scenario import load
-    from .from_scenario import controller_config
-
-    scenario = load(path)
-    return controller_config(scenario), {"duration": scenario.duration, "step": scenario.step}

@@ -1,10 +1,16 @@
-"""The controllers of a loaded scenario (the ROS controller node and any plain loop use this)."""
+"""The controllers of a loaded scenario (the ROS controller node and any plain loop use this).
+
+The one way from a scenario to a :class:`~.closed_loop.ClosedLoopConfig`: this module imports
+:mod:`.closed_loop`, never the other way round.
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from ..initial import orbit_elements
+from ..scenario import load
 from .closed_loop import ClosedLoopConfig, make_controller
 
 PASS_THROUGH = (
@@ -48,3 +54,10 @@ def build_controller(scenario: Any, kind: str | None = None):  # type: ignore[no
     if kind not in ("kalman", "simple"):
         raise ValueError(f"no built-in controller of type {kind!r} (kalman or simple)")
     return make_controller(controller_config(scenario), kind, scenario.step)
+
+
+def load_config(path: str | Path) -> tuple[ClosedLoopConfig, dict[str, float]]:
+    """The closed-loop configuration of a scenario file (``scenarios/spinner_magnetic_control.yaml``)
+    and ``{"duration": s, "step": s}``, through the scenario loader."""
+    scenario = load(path)
+    return controller_config(scenario), {"duration": scenario.duration, "step": scenario.step}

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.stats import chi2
 
+from ..contract import ESTIMATE, STATE, sensor
 from ..scenario import Scenario, loads
 from .run import error_state
 from .stream import MAPPERS, Output, TransitStream, build_filter, covariance_from_odometry
@@ -33,8 +34,6 @@ from .stream import MAPPERS, Output, TransitStream, build_filter, covariance_fro
 Array = NDArray[np.float64]
 ARCSEC = math.pi / (180.0 * 3600.0)
 BUDGET = 14.0 * ARCSEC  # seed 000: the attitude to 14 arcsec
-STATE = "/plant/state"
-ESTIMATE = "/estimator/attitude"
 TRANSIT = struct.Struct("<dIIf")
 
 
@@ -186,7 +185,7 @@ def estimate_bag(path: str | Path, torques: str | None = None, process_noise: st
     if torques is not None or process_noise is not None or scenario.estimator is None:
         scenario = scenario.with_overrides(estimator=raw_est)
     mappers = tuple(m for m in MAPPERS if m in scenario.sensors)
-    topics = {f"/sensors/{m}": m for m in mappers}
+    topics = {sensor(m): m for m in mappers}
     events: list[tuple[int, int, str, list]] = []
     truth: dict[int, tuple[Array, Array]] = {}
     recorded: list[tuple[int, Array, Array, Array]] = []

@@ -30,7 +30,8 @@ from spacecraft_sim.control.acquisition import (
     acquisition_torque,
     precession_dipole,
 )
-from spacecraft_sim.control.closed_loop import load_config, make_controller, reference_field_fn
+from spacecraft_sim.control.closed_loop import make_controller, reference_field_fn
+from spacecraft_sim.control.from_scenario import load_config
 from spacecraft_sim.control.kalman import OrbitGeometry
 from spacecraft_sim.initial import orbit_elements
 from spacecraft_sim.orbit import propagate

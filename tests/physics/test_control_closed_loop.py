@@ -21,10 +21,10 @@ from hypothesis import strategies as st
 from spacecraft_sim import quaternion as quat
 from spacecraft_sim.control.closed_loop import (
     ClosedLoopResult,
-    load_config,
     make_controller,
     run_closed_loop,
 )
+from spacecraft_sim.control.from_scenario import load_config
 from spacecraft_sim.control.magnetic_controller import MODE_COMBINED, MODE_POINT, MODE_SPIN, ModeLogic
 from spacecraft_sim.torques.magnetic_actuator import magnetic_torque
 

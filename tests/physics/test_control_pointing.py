@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from spacecraft_sim.control.closed_loop import load_config, make_controller
+from spacecraft_sim.control.closed_loop import make_controller
+from spacecraft_sim.control.from_scenario import load_config
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "spinner_magnetic_control.yaml"
 
