@@ -7,6 +7,12 @@ the end of the spin loop for any other reason: a node whose clean-up hangs, insi
 anywhere else, is gone ``STOP_DEADLINE_S`` later all the same.
 Exit codes: 0 finished, 1 failed (the message names the cause), 130/143 stopped by SIGINT/SIGTERM,
 142 (SIGALRM) clean-up overran the deadline.
+
+Status: a node started with ``SPACECRAFT_SIM_STATUS`` set (the runner sets it for each child of a
+``multi`` run) writes its status there as it stops -- a small JSON object (:func:`node_status`),
+written atomically (a temporary file renamed over it), so a reader sees the whole of it or none.
+The runner reads these files; the ``sent:``/``stepping:``/``physics:`` lines a node prints as it
+stops are for people and are not parsed.
 """
 
 from __future__ import annotations
@@ -24,6 +30,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 _stop_signal: list[int] = []
+STATUS_ENV = "SPACECRAFT_SIM_STATUS"
+"""The environment variable naming the file a node writes its status to as it stops."""
 STOP_DEADLINE_S = 8  # below the runner's 10 s grace before SIGKILL
 
 
@@ -79,6 +87,39 @@ def make_executor(context: Any) -> Any:
     return SingleThreadedExecutor(context=context)
 
 
+def node_status(node: Any, outcome: str | None) -> dict[str, Any]:
+    """What a stopping node reports: ``outcome`` (finished, failed or stopped), ``error`` (the
+    failure, or None), ``sent`` (topic -> messages published, for the runner's recorded-vs-sent
+    comparison) and, from the plant, ``stepping_s`` (its stepping time, start-up excluded) and
+    ``physics`` (the final state the run's summary shows)."""
+    status: dict[str, Any] = {
+        "node": node.get_name(),
+        "outcome": "finished" if outcome is None else "stopped" if outcome.startswith("signal") else "failed",
+        "error": None if outcome is None or outcome.startswith("signal") else outcome,
+        "sent": dict(sorted(getattr(node, "sent", {}).items())),
+    }
+    if getattr(node, "wall_end", 0.0):
+        status["stepping_s"] = float(node.wall_end - node.wall_start)
+    physics = getattr(node, "physics", None)
+    if physics is not None and physics():
+        status["physics"] = physics()
+    return status
+
+
+def write_status(status: dict[str, Any], path: str | None = None) -> None:
+    """Write ``status`` as JSON to ``path`` (default: ``$SPACECRAFT_SIM_STATUS``; neither: nothing)
+    atomically: into a temporary file beside it, then renamed over it."""
+    path = path or os.environ.get(STATUS_ENV)
+    if not path:
+        return
+    tmp = f"{path}.{os.getpid()}.tmp"
+    with open(tmp, "w") as f:
+        json.dump(status, f, sort_keys=True)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
 def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
     """``main()`` of a node module: init rclpy (``--ros-args`` honoured), spin, report, exit code.
 
@@ -89,7 +130,11 @@ def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     node = executor = None
     try:
-        node = factory()
+        try:
+            node = factory()
+        except Exception as exc:  # a node that cannot start says why in its status too
+            write_status({"node": None, "outcome": "failed", "error": f"{type(exc).__name__}: {exc}", "sent": {}})
+            raise
         executor = make_executor(None)
         executor.add_node(node)
         outcome = spin_until(executor, [node], lambda: bool(node.finished))
@@ -98,13 +143,14 @@ def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
         close = getattr(node, "close", None)
         if close is not None:
             close()
-        # What this node published, for the runner's recorded-vs-sent comparison.
-        print("sent: " + json.dumps(getattr(node, "sent", {}), sort_keys=True), flush=True)
-        if getattr(node, "wall_end", 0.0):  # the plant: its stepping time, start-up excluded
-            print(f"stepping: {node.wall_end - node.wall_start:.6f}", flush=True)
-        physics = getattr(node, "physics", None)
-        if physics is not None and physics():  # the plant: the state the run's summary shows
-            print("physics: " + json.dumps(physics(), sort_keys=True), flush=True)
+        status = node_status(node, outcome)
+        write_status(status)
+        # The same for people reading the log (the runner reads the status file, not these lines).
+        print("sent: " + json.dumps(status["sent"], sort_keys=True), flush=True)
+        if "stepping_s" in status:
+            print(f"stepping: {status['stepping_s']:.6f}", flush=True)
+        if "physics" in status:
+            print("physics: " + json.dumps(status["physics"], sort_keys=True), flush=True)
         if outcome is None:
             return 0
         if outcome.startswith("signal"):

@@ -5,7 +5,10 @@ Layouts:
 * ``single`` (default): every node in this process, one executor -- the fastest.
 * ``multi``: every node in a process of its own (``python -m spacecraft_sim_nodes.<node>
   --ros-args --params-file ...``), as a launch file would start them; children die with the runner
-  (``PR_SET_PDEATHSIG``) and are stopped with SIGINT, then SIGKILL, when the run ends.
+  (``PR_SET_PDEATHSIG``) and are stopped with SIGINT, then SIGKILL, when the run ends.  Each child
+  writes a JSON status file as it stops (``SPACECRAFT_SIM_STATUS``: what it sent, its error, the
+  plant's stepping time and final state; ``main.write_status``); the runner reads those, never the
+  children's log lines.
 
 Either way the run takes a ROS domain of its own (``domain.acquire``), discovers on localhost
 only, and never waits without a timeout.
@@ -15,6 +18,7 @@ from __future__ import annotations
 
 import ctypes
 import importlib
+import json
 import os
 import shutil
 import shlex
@@ -35,7 +39,7 @@ from spacecraft_sim.scenario import Scenario
 
 from . import domain
 from .graph import NodeSpec, add_foxglove_bridge, derived_topics, graph
-from .main import make_executor
+from .main import STATUS_ENV, make_executor
 
 DRAIN_TIMEOUT = 15.0
 STARTUP_TIMEOUT = 30.0
@@ -382,6 +386,8 @@ def _run_multi(
     env.setdefault("AMENT_PREFIX_PATH", sys.prefix)
     procs: dict[str, subprocess.Popen[bytes]] = {}
     logs: dict[str, Path] = {}
+    statuses = workdir / "status"  # each child writes <name>.json there as it stops (main.write_status)
+    statuses.mkdir()
     monitor = _ClockMonitor(lease.domain_id)
     bar = _progress(scenario.end_ns * 1e-9, progress)
     t0 = time.monotonic()
@@ -394,7 +400,7 @@ def _run_multi(
             with open(logs[spec.name], "wb") as log:
                 procs[spec.name] = subprocess.Popen(
                     spec.command(sys.executable, str(params_file)),
-                    env=env,
+                    env={**env, STATUS_ENV: str(statuses / f"{spec.name}.json")},
                     stdout=log,
                     stderr=subprocess.STDOUT,
                     preexec_fn=_die_with_parent(os.getpid()),
@@ -426,7 +432,7 @@ def _run_multi(
                 plant_rc = procs["plant"].poll()
                 if plant_rc is not None and plant_rc != 0:
                     ok, code = False, 1
-                    message = _last_error(logs["plant"]) or f"plant exited with code {plant_rc}"
+                    message = _error(statuses, "plant") or f"plant exited with code {plant_rc}"
                     break
                 # A torque or environment process that dies is named by the plant's input timeout.
                 if plant_rc == 0:
@@ -434,7 +440,7 @@ def _run_multi(
                     if rec is None or rec.poll() is not None:
                         if rec is not None and rec.returncode != 0:
                             ok, code = False, 1
-                            message = _last_error(logs["recorder"]) or "recorder failed"
+                            message = _error(statuses, "recorder") or "recorder failed"
                         break
                     plant_done_at = plant_done_at or time.monotonic()
                     if time.monotonic() - plant_done_at > DRAIN_TIMEOUT:
@@ -452,7 +458,7 @@ def _run_multi(
                             break
                         continue
                     ok, code = False, 1
-                    message = _last_error(logs["recorder"]) or f"recorder exited with code {rec.returncode}"
+                    message = _error(statuses, "recorder") or f"recorder exited with code {rec.returncode}"
                     if monitor.recorded_s >= 0.0:
                         message += (f"; it had acknowledged t = {monitor.recorded_s:.3f} s (every step up to there "
                                     "is in the bag's finished chunks)")
@@ -473,13 +479,8 @@ def _run_multi(
             text = path.read_text(errors="replace").strip()
             if text and name != "plant":
                 message += f"\n--- {name} log (last lines) ---\n" + "\n".join(text.splitlines()[-5:])
-    sent: dict[str, int] = {}
-    for name, path in logs.items():
-        if name != "recorder":
-            sent.update(_sent_counts(path))
-    stepping = _stepping_time(logs["plant"]) if "plant" in logs else None
-    physics = _reported_physics(logs["plant"]) if "plant" in logs else {}
-    shutil.rmtree(workdir, ignore_errors=True)  # params files and logs: read above
+    sent, stepping, physics = _child_reports(statuses, list(logs))
+    shutil.rmtree(workdir, ignore_errors=True)  # params files, logs and statuses: read above
     if ok and stepping is not None:
         wall = stepping  # as in one process: from the start of the first step to the last, start-up excluded
     return RunResult(ok, message, "multi", sim_time, steps, wall, bag, counts, sent, code, physics=physics)
@@ -520,37 +521,30 @@ def _stop_all(procs: dict[str, subprocess.Popen[bytes]], grace: float = 10.0) ->
             p.wait(timeout=5)
 
 
-def _last_error(log: Path) -> str:
-    lines = [line for line in log.read_text(errors="replace").splitlines() if line.startswith("error: ")]
-    return lines[-1][len("error: ") :] if lines else ""
+def _status(statuses: Path, name: str) -> dict[str, Any]:
+    """The status child ``name`` wrote as it stopped (:func:`main.write_status`; written
+    atomically, so it is whole or absent): {} if it wrote none (killed, or never started)."""
+    try:
+        status = json.loads((statuses / f"{name}.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return status if isinstance(status, dict) else {}
 
 
-def _sent_counts(log: Path) -> dict[str, int]:
-    """The ``sent: {...}`` line a node prints when it stops (see ``main.run_node``)."""
-    import json
-
-    for line in reversed(log.read_text(errors="replace").splitlines()):
-        if line.startswith("sent: "):
-            return {str(k): int(v) for k, v in json.loads(line[len("sent: ") :]).items()}
-    return {}
+def _error(statuses: Path, name: str) -> str:
+    return str(_status(statuses, name).get("error") or "")
 
 
-def _reported_physics(log: Path) -> dict[str, Any]:
-    """The ``physics: {...}`` line the plant prints when it stops (see ``main.run_node``)."""
-    import json
-
-    for line in reversed(log.read_text(errors="replace").splitlines()):
-        if line.startswith("physics: "):
-            return dict(json.loads(line[len("physics: "):]))
-    return {}
-
-
-def _stepping_time(log: Path) -> float | None:
-    """The ``stepping: s`` line the plant prints when it stops (see ``main.run_node``)."""
-    for line in reversed(log.read_text(errors="replace").splitlines()):
-        if line.startswith("stepping: "):
-            return float(line[len("stepping: "):])
-    return None
+def _child_reports(statuses: Path, names: Sequence[str]) -> tuple[dict[str, int], float | None, dict[str, Any]]:
+    """From the children's status files: topic -> messages sent (every node but the recorder), the
+    plant's stepping time (s; None if it reported none) and its final physics."""
+    sent: dict[str, int] = {}
+    for name in names:
+        if name != "recorder":
+            sent.update({str(k): int(v) for k, v in (_status(statuses, name).get("sent") or {}).items()})
+    plant = _status(statuses, "plant")
+    stepping = plant.get("stepping_s")
+    return sent, None if stepping is None else float(stepping), dict(plant.get("physics") or {})
 
 
 def _bag_counts(bag: str) -> dict[str, int]:
