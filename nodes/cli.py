@@ -26,29 +26,7 @@ import signal
 import sys
 from pathlib import Path
 
-NODE_MODULES = {
-    "environment": "environment",
-    "plant": "plant",
-    "plant_windowed": "plant_windowed",  # the plant of plant.exchange: stages (node name "plant")
-    "plant_tether": "plant_tether",  # seed 001's tether plant (kind: tether; node name "plant")
-    "controller_tether": "controller_tether",  # its tension controller (node name "controller")
-    "plant_agena": "plant_agena",  # seed 002's Agena with CMGs (kind: agena; node name "plant")
-    "controller_agena": "controller_agena",  # its compensation controller (node name "controller")
-    **{f"agena_torque_{s}": f"agena_torque_{s}" for s in ("aerodynamic", "solar_series", "residual_magnetic")},
-    **{f"agena_sensor_{s}": f"agena_sensor_{s}" for s in ("horizon", "gimbals", "sun_yaw")},
-    "recorder": "recorder",
-    "foxglove_bridge": "foxglove_bridge",  # the live view (msgs_doc/foxglove.md)
-    "torque_residual_magnetic": "torque_residual_magnetic",
-    "torque_eddy_current": "torque_eddy_current",
-    "torque_gravity_gradient": "torque_gravity_gradient",
-    "torque_magnetic_actuator": "torque_magnetic_actuator",
-    "torque_solar_pressure": "torque_solar_pressure",
-    "torque_aerodynamic": "torque_aerodynamic",
-    "controller": "controller",
-    "estimator": "estimator",  # issue 12: the EKF on the mappers' transits
-    **{f"sensor_{s}": f"sensor_{s}" for s in
-       ("magnetometer", "horizon", "spinner_horizon", "sun_sensor", "sun_mapper", "star_mapper", "gyro")},
-}
+from .node import NODES as NODE_MODULES  # every node by name (nodes/node.py)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -411,14 +389,13 @@ def _main(argv: list[str] | None = None) -> int:
             print(yaml.safe_dump({spec.name: {"ros__parameters": spec.params}}, sort_keys=False))
         return 0
     if args.command == "node":
-        import importlib
+        from . import node
 
-        module = importlib.import_module(f"spacecraft_sim_nodes.{NODE_MODULES[args.name]}")
         if args.ros_args[:1] in (["--help"], ["-h"]):
             _end_start_up()
-            print(_node_parameters(args.name, module))
+            print(node.describe(args.name))
             return 0
-        return int(module.main([sys.argv[0], *args.ros_args]))
+        return node.run(args.name, [sys.argv[0], *args.ros_args])
     if args.command == "control-report":
         return _control_report(args.bags)
     if args.command == "estimate":  # issue 12: spacecraft_sim/determination/bag.py
@@ -528,25 +505,6 @@ def _agena_report(bag: str, before: str | None, plot_dir: str | None) -> int:
     agena.plot(after, base, figure, after.scenario.description or after.scenario.name)
     print(f"{text}figure: {figure}")
     return 0
-
-
-def _node_parameters(name: str, module: object) -> str:
-    """The ROS parameters a node module declares with their defaults (its ``DEFAULTS`` and
-    ``EXTRA`` tables, SI), and its docstring's first paragraph."""
-    from . import sensor_node, torque_node
-
-    params: dict[str, object] = {}
-    for table in ("DEFAULTS", "EXTRA"):
-        params.update(getattr(module, table, None) or {})
-    for base, cls in ((torque_node, "TorqueNode"), (sensor_node, "SensorNode")):
-        if getattr(module, cls, None) is getattr(base, cls):
-            params.update(base.BASE_PARAMETERS)
-    head = (getattr(module, "__doc__", "") or "").strip().split("\n\n")[0]
-    lines = [f"spacecraft-sim node {name}: {head}", "", "ROS parameters (SI) and defaults:"]
-    width = max((len(k) for k in params), default=0)
-    lines += [f"  {k:<{width}}  {v!r}" for k, v in params.items()]
-    lines += ["", f"start it: spacecraft-sim node {name} --ros-args --params-file FILE  (or -p key:=value ...)"]
-    return "\n".join(lines)
 
 
 def _control_report(bags: list[str]) -> int:

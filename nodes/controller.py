@@ -25,6 +25,7 @@ from spacecraft_sim.scenario import load, loads
 from spacecraft_sim.sensors.registry import steps_between_samples
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 

@@ -27,6 +27,7 @@ from spacecraft_sim.agena.compensation import CompensationController
 from spacecraft_sim.agena.simulate import AgenaSensors
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 from .plant_agena import cmg_names

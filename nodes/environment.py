@@ -22,6 +22,7 @@ from spacecraft_sim.window import ENV_COLUMNS, env_rows
 from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns
 from .main import run_node
 from .windows import pack, unpack

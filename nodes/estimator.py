@@ -27,6 +27,7 @@ from spacecraft_sim.determination.stream import TransitStream, build_filter, odo
 from spacecraft_sim.scenario import load, loads
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, set_quat, set_stamp, set_vec, stamp_ns
 from .main import run_node
 from .sensor_node import TRANSIT

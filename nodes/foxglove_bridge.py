@@ -42,6 +42,7 @@ from rclpy.serialization import deserialize_message
 from spacecraft_sim.bag.msgdefs import message_definition, normalize_type_name
 
 from spacecraft_sim import contract
+
 from .common import SimNode, message_class
 from .main import run_node
 from .recorder import WindowRecords, stamp_of

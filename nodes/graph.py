@@ -17,38 +17,14 @@ from spacecraft_sim.torques import source_params
 
 from spacecraft_sim import contract
 
-TORQUE_NODES = {
-    "residual_magnetic": ("torque_residual_magnetic", "ResidualMagneticNode"),
-    "eddy_current": ("torque_eddy_current", "EddyCurrentNode"),
-    "gravity_gradient": ("torque_gravity_gradient", "GravityGradientNode"),
-    "magnetic_actuator": ("torque_magnetic_actuator", "MagneticActuatorNode"),
-    "solar_pressure": ("torque_solar_pressure", "SolarPressureNode"),
-    "aerodynamic": ("torque_aerodynamic", "AerodynamicNode"),
-}
-"""Torque source -> (module, node class)."""
-
-
 @dataclass
 class NodeSpec:
-    name: str
-    module: str  # spacecraft_sim_nodes.<module>
-    cls: str
+    name: str  # the ROS node's name
+    module: str  # which node it is: its name in node.NODES (spacecraft-sim node MODULE)
     params: dict[str, Any] = field(default_factory=dict)
 
     def command(self, python: str, params_file: str) -> list[str]:
-        return [python, "-m", f"spacecraft_sim_nodes.{self.module}", "--ros-args", "--params-file", params_file]
-
-
-SENSOR_NODES = {
-    "magnetometer": "MagnetometerNode",
-    "horizon": "HorizonNode",
-    "spinner_horizon": "SpinnerHorizonNode",
-    "sun_sensor": "SunSensorNode",
-    "sun_mapper": "SunMapperNode",
-    "star_mapper": "StarMapperNode",
-    "gyro": "GyroNode",
-}
-"""Sensor -> node class (module ``sensor_<name>``)."""
+        return [python, "-m", "spacecraft_sim_nodes.node", self.module, "--ros-args", "--params-file", params_file]
 
 
 TRANSIT_EVENTS = ("star_mapper", "sun_mapper")
@@ -128,7 +104,6 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         NodeSpec(
             "environment",
             "environment",
-            "EnvironmentNode",
             {
                 **contract.environment_parameters(scenario),
                 "step_ns": step_ns,
@@ -138,29 +113,28 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         )
     ]
     for source in scenario.torques:
-        module, cls = TORQUE_NODES[source]
         params = source_params(source, scenario)
         if source == "magnetic_actuator":
             params["step_ns"] = step_ns
         if windowed(scenario):
             params["exchange"] = "stages"
-        specs.append(NodeSpec(f"torque_{source}", module, cls, params))
+        specs.append(NodeSpec(f"torque_{source}", f"torque_{source}", params))
     for name in scenario.sensors:
         params = {"seed": scenario.seed, "step_ns": step_ns, **sensor_params(name, scenario)}
         if windowed(scenario):
             params.update(exchange="stages", integration_step_ns=scenario.integration_step_ns)
-        specs.append(NodeSpec(f"sensor_{name}", f"sensor_{name}", SENSOR_NODES[name], params))
+        specs.append(NodeSpec(f"sensor_{name}", f"sensor_{name}", params))
     if scenario.estimator is not None:  # issue 12: the EKF on the mappers' transits
-        specs.append(NodeSpec("estimator", "estimator", "EstimatorNode", {
+        specs.append(NodeSpec("estimator", "estimator", {
             "scenario_text": scenario.source_text,
             "mappers": [m for m in TRANSIT_EVENTS if m in scenario.sensors],
         }))
     if scenario.controller is not None and scenario.controller["type"] != "external":
-        specs.append(NodeSpec("controller", "controller", "ControllerNode",
+        specs.append(NodeSpec("controller", "controller",
                               {"scenario_text": scenario.source_text, "kind": scenario.controller["type"]}))
     recording = bag is not None and scenario.recorder["enabled"]
     if windowed(scenario):
-        specs.append(NodeSpec("plant", "plant_windowed", "WindowedPlantNode", {
+        specs.append(NodeSpec("plant", "plant_windowed", {
             "inertia": inertia,
             "q0": [float(x) for x in q0],
             "omega0": [float(x) for x in omega0],
@@ -178,7 +152,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
     else:
         actuator = scenario.torques.get("magnetic_actuator")
         lag = actuator["latency_steps"] if actuator is not None else -1
-        specs.append(NodeSpec("plant", "plant", "PlantNode", {
+        specs.append(NodeSpec("plant", "plant", {
             "inertia": inertia,
             "q0": [float(x) for x in q0],
             "omega0": [float(x) for x in omega0],
@@ -201,7 +175,6 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             NodeSpec(
                 "recorder",
                 "recorder",
-                "RecorderNode",
                 {
                     "bag": str(bag),
                     "topics": [
@@ -277,4 +250,4 @@ def add_foxglove_bridge(specs: list[NodeSpec], scenario: Scenario, port: int, pe
     for spec in specs:
         if spec.name == "plant" and "min_state_subscribers" in spec.params:
             spec.params["min_state_subscribers"] += 1
-    return [*specs, NodeSpec("foxglove_bridge", "foxglove_bridge", "FoxgloveBridgeNode", params)]
+    return [*specs, NodeSpec("foxglove_bridge", "foxglove_bridge", params)]

@@ -10,13 +10,11 @@ from typing import Any
 from spacecraft_sim.scenario_agena import AgenaScenario
 
 from spacecraft_sim import contract
+
 from .graph import NodeSpec
 
 STARTUP_TIMEOUT = 60.0
 """Start-up: the torque nodes sample the orbit's environment (IGRF, Harris-Priester) before they match."""
-TORQUE_MODULES = {"aerodynamic": "AerodynamicNode", "solar_series": "SolarSeriesNode",
-                  "residual_magnetic": "ResidualMagneticNode"}
-SENSOR_MODULES = {"horizon": "HorizonNode", "gimbals": "GimbalsNode", "sun_yaw": "SunYawNode"}
 
 
 def recorded_topics(s: AgenaScenario) -> dict[str, tuple[str, int, bool]]:
@@ -44,10 +42,10 @@ def agena_graph(s: AgenaScenario, bag: str | None) -> list[NodeSpec]:
     ours = s.controller["type"] != "external"
     recording = bag is not None and s.recorder["enabled"]
     text = {"scenario_text": s.source_text}
-    specs = [NodeSpec(f"torque_{src}", f"agena_torque_{src}", TORQUE_MODULES[src], dict(text)) for src in s.sources]
-    specs += [NodeSpec(f"sensor_{n}", f"agena_sensor_{n}", SENSOR_MODULES[n], dict(text)) for n in s.agena_sensors]
+    specs = [NodeSpec(f"torque_{src}", f"agena_torque_{src}", dict(text)) for src in s.sources]
+    specs += [NodeSpec(f"sensor_{n}", f"agena_sensor_{n}", dict(text)) for n in s.agena_sensors]
     if ours:
-        specs.append(NodeSpec("controller", "controller_agena", "AgenaControllerNode", dict(text)))
+        specs.append(NodeSpec("controller", "controller_agena", dict(text)))
     on_attitude = (len([src for src in s.sources if src != "solar_series"])
                    + len([n for n in s.agena_sensors if n != "gimbals"]) + int(ours) + int(recording))
     on_gimbals = int("gimbals" in s.agena_sensors) + int(ours) + int(recording)
@@ -62,9 +60,9 @@ def agena_graph(s: AgenaScenario, bag: str | None) -> list[NodeSpec]:
         "wait_for_controller": ours,
         "wait_for_recorder": recording,
     }
-    specs.append(NodeSpec("plant", "plant_agena", "AgenaPlantNode", plant))
+    specs.append(NodeSpec("plant", "plant_agena", plant))
     if recording:
-        specs.append(NodeSpec("recorder", "recorder", "RecorderNode", {
+        specs.append(NodeSpec("recorder", "recorder", {
             "bag": str(bag),
             "topics": [f"{t}:{ty}:{last}" + (":step" if step else "") for t, (ty, last, step) in recorded_topics(s).items()],
             "end_ns": s.end_ns,

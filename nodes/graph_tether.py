@@ -7,6 +7,7 @@ from __future__ import annotations
 from spacecraft_sim.scenario_tether import TetherScenario
 
 from spacecraft_sim import contract
+
 from .graph import NodeSpec
 
 STARTUP_TIMEOUT = 30.0
@@ -27,10 +28,10 @@ def tether_graph(scenario: TetherScenario, bag: str | None) -> list[NodeSpec]:
     recording = bag is not None and scenario.recorder["enabled"]
     specs = []
     if ours:
-        specs.append(NodeSpec("controller", "controller_tether", "TetherControllerNode",
+        specs.append(NodeSpec("controller", "controller_tether",
                               {"scenario_text": scenario.source_text}))
     timeout = scenario.plant["input_timeout"]
-    specs.append(NodeSpec("plant", "plant_tether", "TetherPlantNode", {
+    specs.append(NodeSpec("plant", "plant_tether", {
         "scenario_text": scenario.source_text,
         "input_timeout": timeout,
         # t = 0 waits for the first command within the start-up timeout: a person starting an
@@ -42,7 +43,7 @@ def tether_graph(scenario: TetherScenario, bag: str | None) -> list[NodeSpec]:
         "wait_for_recorder": recording,
     }))
     if recording:
-        specs.append(NodeSpec("recorder", "recorder", "RecorderNode", {
+        specs.append(NodeSpec("recorder", "recorder", {
             "bag": str(bag),
             "topics": [f"{t}:{ty}:{last}" + (":step" if step else "")
                        for t, (ty, last, step) in recorded_topics(scenario).items()],

@@ -28,6 +28,7 @@ from spacecraft_sim.agena.simulate import AgenaStepper
 from spacecraft_sim.scenario import loads
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 

@@ -24,6 +24,7 @@ from spacecraft_sim.scenario import loads
 from spacecraft_sim.tether_plant import TetherPlant
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_stamp, stamp_ns
 from .main import run_node
 

@@ -24,6 +24,7 @@ from std_msgs.msg import Float64MultiArray
 from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class, set_stamp
 from .main import run_node
 from .windows import pack, unpack

@@ -24,6 +24,7 @@ from std_msgs.msg import Float64MultiArray
 from spacecraft_sim.bag.writer import BagWriter
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, QOS_DICT, RECORDER_WINDOW, RECORDER_WINDOWS, SimNode, message_class, set_stamp
 from .main import run_node
 from .windows import unpack

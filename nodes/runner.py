@@ -3,7 +3,7 @@
 Layouts:
 
 * ``single`` (default): every node in this process, one executor -- the fastest.
-* ``multi``: every node in a process of its own (``python -m spacecraft_sim_nodes.<node>
+* ``multi``: every node in a process of its own (``python -m spacecraft_sim_nodes.node NAME
   --ros-args --params-file ...``), as a launch file would start them; children die with the runner
   (``PR_SET_PDEATHSIG``) and are stopped with SIGINT, then SIGKILL, when the run ends.  Each child
   writes a JSON status file as it stops (``SPACECRAFT_SIM_STATUS``: what it sent, its error, the
@@ -17,7 +17,6 @@ only, and never waits without a timeout.
 from __future__ import annotations
 
 import ctypes
-import importlib
 import json
 import os
 import shutil
@@ -40,6 +39,7 @@ from spacecraft_sim.scenario import Scenario
 from . import domain
 from .graph import NodeSpec, add_foxglove_bridge, derived_topics, graph
 from .main import STATUS_ENV, make_executor
+from .node import node_class
 
 DRAIN_TIMEOUT = 15.0
 STARTUP_TIMEOUT = 30.0
@@ -312,7 +312,7 @@ def _run_single(
     t0 = time.monotonic()
     try:
         for spec in specs:
-            cls = getattr(importlib.import_module(f"spacecraft_sim_nodes.{spec.module}"), spec.cls)
+            cls = node_class(spec.module)
             nodes[spec.name] = cls(context=context, parameter_overrides=overrides(spec.params))
             executor.add_node(nodes[spec.name])
         plant, recorder = nodes["plant"], nodes.get("recorder")

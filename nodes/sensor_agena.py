@@ -26,6 +26,7 @@ from sensor_msgs.msg import JointState
 from spacecraft_sim.agena.simulate import AgenaSensors
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, quat_from_msg, set_stamp, set_vec, stamp_ns
 from .torque_agena import scenario_of
 
@@ -92,12 +93,18 @@ class AgenaSensorNode(SimNode):
 
 
 class HorizonNode(AgenaSensorNode):
+    """Agena sensor node ``sensor_horizon`` (seed 002, ``kind: agena``): roll and pitch against the orbit frame."""
+
     sensor = "horizon"
 
 
 class GimbalsNode(AgenaSensorNode):
+    """Agena sensor node ``sensor_gimbals`` (seed 002, ``kind: agena``): the gimbal pick-offs."""
+
     sensor = "gimbals"
 
 
 class SunYawNode(AgenaSensorNode):
+    """Agena sensor node ``sensor_sun_yaw`` (seed 002, ``kind: agena``): yaw from the sun sensor."""
+
     sensor = "sun_yaw"

@@ -10,6 +10,7 @@ exchange (``exchange: stages``) a sensor samples each converged window's ``/plan
 
 from __future__ import annotations
 
+import math
 import struct
 from types import SimpleNamespace
 from typing import Any
@@ -26,6 +27,7 @@ from spacecraft_sim.sensors.registry import build_sensor, published_vector
 from spacecraft_sim.window import env_at
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .torque_node import environment_from_messages
 from .windows import unpack
@@ -177,3 +179,63 @@ class SensorNode(SimNode):
             set_vec(msg.vector, published_vector(self.model, reading))
         set_stamp(msg.header.stamp, t_ns)
         return msg
+
+
+# --- the sensor nodes, one model each (started by name: nodes/node.py) ------------------------
+# Parameters (SI): ``defaults`` plus BASE_PARAMETERS; ``spacecraft-sim graph SCENARIO`` prints a
+# scenario's.
+
+
+class MagnetometerNode(SensorNode):
+    """Magnetometer node: B in the body frame with bias and white noise (sensor_msgs/MagneticField)."""
+
+    sensor = "magnetometer"
+    defaults = {"rate": 10.0, "noise_std": 0.0, "bias": [0.0, 0.0, 0.0]}
+
+
+class HorizonNode(SensorNode):
+    """Horizon sensor node (three-axis craft): roll and pitch against LVLH (geometry_msgs/Vector3Stamped x, y)."""
+
+    sensor = "horizon"
+    defaults = {"rate": 10.0, "noise_std": 0.0, "bias": 0.0}
+
+
+class SpinnerHorizonNode(SensorNode):
+    """Spinner horizon sensor node: roll error (90 deg - nadir angle of the spin axis) and nadir
+    angle (Vector3Stamped x, y)."""
+
+    sensor = "spinner_horizon"
+    defaults = {"rate": 1.0, "noise_std": 0.0, "bias": 0.0, "mount_angle": math.pi / 2}
+
+
+class SunSensorNode(SensorNode):
+    """Sun sensor node: the sun unit vector in the body (zero in eclipse)."""
+
+    sensor = "sun_sensor"
+    defaults = {"rate": 10.0, "noise_std": 0.0}
+
+
+class SunMapperNode(SensorNode):
+    """Sun mapper node (spinner): V-slit transit times of the sun (sensor_msgs/PointCloud2 rows)."""
+
+    sensor = "sun_mapper"
+    defaults = {"rate": 10.0, "timing_noise_std": 0.0, "tilt": 0.6108652381980153,
+                "half_length": math.radians(60.0)}  # the sensor model's default
+
+
+class StarMapperNode(SensorNode):
+    """Star mapper node (spinner): slit transit times of catalogue stars with ids and magnitudes
+    (PointCloud2 rows)."""
+
+    sensor = "star_mapper"
+    defaults = {"rate": 10.0, "timing_noise_std": 0.0, "limiting_magnitude": 3.5,
+                # the sensor model's defaults (spacecraft_sim/sensors/star_mapper.py)
+                "slit_tilts": [0.0, math.radians(30.0)], "half_length": math.radians(5.0),
+                "magnitude_noise_std": 0.0, "earth_margin": 0.0}
+
+
+class GyroNode(SensorNode):
+    """Rate gyro node: the body angular rate with bias and white noise (sensor_msgs/Imu angular_velocity)."""
+
+    sensor = "gyro"
+    defaults = {"rate": 10.0, "noise_std": 0.0}

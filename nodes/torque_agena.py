@@ -25,6 +25,7 @@ from spacecraft_sim.agena.simulate import AgenaTorques
 from spacecraft_sim.scenario import load, loads
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, StampedInputs, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 
 DEFAULTS: dict[str, Any] = {"scenario": "", "scenario_text": ""}
@@ -66,12 +67,18 @@ class AgenaTorqueNode(SimNode):
 
 
 class AerodynamicNode(AgenaTorqueNode):
+    """Agena torque node ``torque_aerodynamic`` (seed 002, ``kind: agena``): the area moments' drag torque."""
+
     source = "aerodynamic"
 
 
 class SolarSeriesNode(AgenaTorqueNode):
+    """Agena torque node ``torque_solar_series`` (seed 002, ``kind: agena``): Table 2-3's Fourier series."""
+
     source = "solar_series"
 
 
 class ResidualMagneticNode(AgenaTorqueNode):
+    """Agena torque node ``torque_residual_magnetic`` (seed 002, ``kind: agena``): (m_residual + m_compensating) x B."""
+
     source = "residual_magnetic"

@@ -14,11 +14,13 @@ from typing import Any
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 
+from spacecraft_sim.constants import MU_EARTH
 from spacecraft_sim.torques import build_source
 from spacecraft_sim.window import TORQUE_COLUMNS, EnvRows, stage_grid
 from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .windows import pack, unpack
 
@@ -123,3 +125,48 @@ class TorqueNode(SimNode):
         out.header.frame_id = "body"
         set_vec(out.wrench.torque, self.model.torque(q, omega, env))
         self.send(self.pub, out)
+
+
+# --- the torque nodes that are one model each (started by name: nodes/node.py) ------------------
+# Parameters (SI): ``defaults`` plus BASE_PARAMETERS; ``spacecraft-sim graph SCENARIO`` prints a
+# scenario's.  ``surfaces_json``: the scenario's spacecraft.surfaces in SI as JSON (empty: the
+# built-in ARRS geometry).
+
+
+class ResidualMagneticNode(TorqueNode):
+    """Residual magnetic moment torque node: T = M x B (seed 000, Eq. 1); in Earth's umbra
+    (/env/solar_pressure = 0) the moment is moment + dark_change (Table 1)."""
+
+    source = "residual_magnetic"
+    defaults = {"moment": [0.0, 0.0, 0.0], "dark_change": [0.0, 0.0, 0.0]}
+
+
+class EddyCurrentNode(TorqueNode):
+    """Eddy-current torque node: sphere model K (w x B) x B (seed 000, Eq. 2) or the ARRS
+    3-coefficient model (Eq. 4) with p1..p3."""
+
+    source = "eddy_current"
+    defaults = {"model": "sphere", "k": 0.0, "p": [0.0, 0.0, 0.0]}
+
+
+class GravityGradientNode(TorqueNode):
+    """Gravity-gradient torque node: 3 mu / R^3 r x (I r) with the full inertia dyadic (seed 000, Eq. 9)."""
+
+    source = "gravity_gradient"
+    defaults = {"gravitational_parameter": MU_EARTH, "inertia": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]}
+
+
+class SolarPressureNode(TorqueNode):
+    """Solar radiation pressure torque node: seed 000 Eqs. (6)-(8) in closed form over the sunlit
+    surfaces with self-shadowing (fast_mode: tabulated over a spin cycle)."""
+
+    source = "solar_pressure"
+    defaults = {"surfaces_json": "", "fast_mode": False, "magnitude": 0.0}
+
+
+class AerodynamicNode(TorqueNode):
+    """Aerodynamic pressure torque node: seed 000 Eq. (12) over the surfaces facing the flow, both
+    shadow regimes (dissipative: Eq. 11's second term)."""
+
+    source = "aerodynamic"
+    defaults = {"surfaces_json": "", "dissipative": False}

@@ -35,8 +35,9 @@ def test_every_command_and_option_has_help():
 
 @pytest.mark.ros
 @pytest.mark.parametrize("name,module,cls", [
-    ("torque_residual_magnetic", "torque_residual_magnetic", "ResidualMagneticNode"),
-    ("sensor_gyro", "sensor_gyro", "GyroNode"),
+    ("torque_residual_magnetic", "torque_node", "ResidualMagneticNode"),
+    ("torque_magnetic_actuator", "torque_magnetic_actuator", "MagneticActuatorNode"),
+    ("sensor_gyro", "sensor_node", "GyroNode"),
     ("environment", "environment", "EnvironmentNode"),
     ("plant", "plant", "PlantNode"),
 ])

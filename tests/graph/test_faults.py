@@ -177,7 +177,7 @@ def test_a_stopped_plant_is_named_and_every_child_goes(tmp_path):
     """SIGSTOP the plant (multi layout): it owns every input timeout, so the runner watches /clock
     itself, names the stopped node after input_timeout + 15 s, resumes it before stopping it, and
     leaves no process and a readable bag."""
-    code, out, elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.plant", "suspend")
+    code, out, elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.node plant ", "suspend")
     assert code == 1, out
     assert "node(s) 'plant'" in out and "stopped" in out, out
     assert elapsed < 3.0 + 15.0 + 15.0  # the watchdog, plus shutdown
@@ -190,7 +190,7 @@ def test_a_stopped_plant_is_named_and_every_child_goes(tmp_path):
 def test_a_stopped_recorder_keeps_what_it_acknowledged(tmp_path):
     """SIGSTOP the recorder: the plant stops acknowledging-bound and names it; the runner resumes the
     recorder before asking it to stop, so the bag it finishes holds every step it acknowledged."""
-    code, out, _elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.recorder", "suspend")
+    code, out, _elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.node recorder ", "suspend")
     assert code == 1, out
     assert "recorder" in out, out
     assert not _survivors(children)
@@ -207,7 +207,7 @@ def test_a_killed_recorder_leaves_every_step_it_acknowledged_on_disk(tmp_path):
     open chunk (before: the open chunk held up to a second of acknowledged steps)."""
     import re
 
-    code, out, _elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.recorder", "kill")
+    code, out, _elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.node recorder ", "kill")
     assert code == 1, out
     m = re.search(r"recorder exited with code -9; it had acknowledged t = ([0-9.]+) s", out)
     assert m, out
@@ -293,7 +293,7 @@ import atexit, sys, time
 
 def _linger():
     spec = getattr(sys.modules.get("__main__"), "__spec__", None)
-    if spec is not None and spec.name == "spacecraft_sim_nodes.plant":
+    if spec is not None and spec.name == "spacecraft_sim_nodes.node" and sys.argv[1:2] == ["plant"]:
         time.sleep(4.0)  # the plant's process is slow to go, after its last step
         open(MARK, "w").close()
 
