@@ -131,7 +131,12 @@ class PlantBase(SimNode):
     ``wait_for_recorder`` the plant follows ``/recorder/progress`` and holds back while
     :meth:`held_by_recorder`; each acknowledgement resumes it through :meth:`on_tick`.  The first exchange is still
     start-up: a publisher that the plant sees may not yet see the plant (discovery is per side),
-    and its ``t = 0`` sample arrives once it does."""
+    and its ``t = 0`` sample arrives once it does.
+
+    A plant that steps one library stepper (``self.plant``: ``advance``, ``k``, ``t_ns``) once a
+    step's inputs are in -- the tether's, the Agena's -- needs only :meth:`inputs_ready`,
+    :meth:`advance` and :meth:`publish_state`: :meth:`begin`, :meth:`on_tick` and
+    :meth:`try_advance` are the lock-step loop (end of run, recorder hold, non-finite state)."""
 
     def __init__(self, defaults: dict[str, Any], **kwargs: Any):
         super().__init__("plant", defaults, **kwargs)
@@ -147,6 +152,8 @@ class PlantBase(SimNode):
         self.recorded_ns = -1
         if self.wait_for_recorder:
             self.create_subscription(Clock, contract.RECORDER_PROGRESS, self.on_progress, DATA_QOS)
+        self.step_ns = self.end_ns = 0  # set by the plant
+        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
         self.create_timer(0.05, self.tick)
 
     def on_progress(self, msg: Clock) -> None:
@@ -161,6 +168,15 @@ class PlantBase(SimNode):
     def recorder_stall(self) -> str:
         return (f"the recorder stopped acknowledging at t = {self.recorded_ns * 1e-9:.3f} s (node 'recorder', "
                 "or a topic whose publisher has not reached it)")
+
+    def stalled(self) -> str:
+        """A stall with every input of the step in: the recorder holds the plant back, or nothing known."""
+        return self.recorder_stall() if self.wait_for_recorder else f"stalled at t = {self.t_ns * 1e-9:.3f} s"
+
+    def publish_clock(self) -> None:
+        clock = Clock()
+        set_stamp(clock.clock, self.t_ns)
+        self.send(self.clock_pub, clock)
 
     def note_torque(self, source: str, magnitude: float) -> None:
         """Keep the largest torque magnitude of each source (N m), for the run's summary."""
@@ -181,10 +197,47 @@ class PlantBase(SimNode):
         raise NotImplementedError
 
     def begin(self) -> None:
-        raise NotImplementedError
+        """Stepping starts: the state of ``t = 0`` goes out."""
+        self.publish_state()
+        self.try_advance()
 
     def on_tick(self) -> None:
         """Called every tick once stepping (a plant held back by the recorder resumes here)."""
+        self.try_advance()
+
+    # --- the lock-step loop of a plant stepping one stepper (see the class doc) ---------------
+    def inputs_ready(self) -> bool:
+        """Every input of the step from ``t_ns`` is in."""
+        raise NotImplementedError
+
+    def advance(self) -> None:
+        """Step ``self.plant`` from ``t_ns`` with that step's inputs (and forget them)."""
+        raise NotImplementedError
+
+    def publish_state(self) -> None:
+        """Publish ``/clock`` and the state of ``t_ns``."""
+        raise NotImplementedError
+
+    def try_advance(self) -> None:
+        """Step while the inputs are in; finish once those of the end are (the last step's inputs are
+        awaited too); hold back while the recorder lags; stop on a non-finite state."""
+        while self.started and not self.finished and not self.failure:
+            if not self.inputs_ready():
+                return
+            if self.t_ns >= self.end_ns:
+                self.finished = True
+                self.wall_end = time.monotonic()
+                return
+            if self.held_by_recorder(RECORDER_WINDOW * self.step_ns):
+                return
+            try:
+                self.advance()
+            except FloatingPointError as e:
+                self.fail(str(e))
+                return
+            self.k, self.t_ns = self.plant.k, self.plant.t_ns
+            self.last_progress = time.monotonic()
+            self.publish_state()
 
     def describe_stall(self, timeout: float) -> str:
         raise NotImplementedError

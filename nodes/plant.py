@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
 
 from sensor_msgs.msg import MagneticField
 
@@ -67,7 +66,6 @@ class PlantNode(PlantBase):
         self.min_clock_subs = int(p("min_clock_subscribers"))
         self.min_state_subs = int(p("min_state_subscribers"))
 
-        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
         self.state_pub = self.create_publisher(Odometry, contract.STATE, DATA_QOS)
         self.torque_subs = {}
         self.torques: dict[int, dict[str, np.ndarray]] = {}
@@ -109,13 +107,6 @@ class PlantNode(PlantBase):
                 missing.append(f"a publisher of {contract.MAGNETIC_FIELD} (node environment)")
         return missing
 
-    def begin(self) -> None:
-        self.publish_state()
-        self.try_advance()
-
-    def on_tick(self) -> None:
-        self.try_advance()
-
     def describe_stall(self, timeout: float) -> str:
         have = self.torques.get(self.t_ns, {})
         silent = [s for s in self.sources if s not in have]
@@ -137,9 +128,7 @@ class PlantNode(PlantBase):
         if silent:
             names = ", ".join(f"'torque_{s}' ({contract.torque(s)})" for s in silent)
             return f"no torque for t = {t:.3f} s within {timeout:g} s from node(s) {names}"
-        if self.wait_for_recorder:
-            return self.recorder_stall()
-        return f"stalled at t = {t:.3f} s"
+        return self.stalled()
 
     # --- inputs -------------------------------------------------------------------------------
     def on_torque(self, source: str, msg: WrenchStamped) -> None:
@@ -198,9 +187,7 @@ class PlantNode(PlantBase):
             self.publish_state()
 
     def publish_state(self) -> None:
-        clock = Clock()
-        set_stamp(clock.clock, self.t_ns)
-        self.send(self.clock_pub, clock)
+        self.publish_clock()
         state = Odometry()
         set_stamp(state.header.stamp, self.t_ns)
         state.header.frame_id = "eci"

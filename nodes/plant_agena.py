@@ -21,7 +21,6 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, TimeReference
 
 from spacecraft_sim.agena.simulate import AgenaStepper
@@ -29,7 +28,7 @@ from spacecraft_sim.scenario import loads
 
 from spacecraft_sim import contract
 
-from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
+from .common import DATA_QOS, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 
 DEFAULTS: dict[str, Any] = {
@@ -62,7 +61,6 @@ class AgenaPlantNode(PlantBase):
         self.min_attitude_subs = int(p("min_attitude_subscribers"))
         self.min_gimbal_subs = int(p("min_gimbal_subscribers"))
         self.wait_for_controller = bool(p("wait_for_controller"))
-        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
         self.state_pub = self.create_publisher(Odometry, contract.STATE, DATA_QOS)
         self.attitude_pub = self.create_publisher(Odometry, contract.ORBIT_ATTITUDE, DATA_QOS)
         self.gimbal_pub = self.create_publisher(JointState, contract.GIMBALS, DATA_QOS)
@@ -93,13 +91,6 @@ class AgenaPlantNode(PlantBase):
             missing.append(f"a publisher of {contract.GIMBAL_TORQUE_COMMAND} (node controller)")
         return missing
 
-    def begin(self) -> None:
-        self.publish_state()
-        self.try_advance()
-
-    def on_tick(self) -> None:
-        self.try_advance()
-
     def describe_stall(self, timeout: float) -> str:
         t = self.t_ns * 1e-9
         silent = [s for s in self.sources if s not in self.torques.get(self.t_ns, {})]
@@ -111,9 +102,7 @@ class AgenaPlantNode(PlantBase):
         if self.t_ns not in self.commands:
             return (f"no {contract.GIMBAL_TORQUE_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller "
                     "is silent (node 'controller', or your external controller: see msgs_doc/topics/agena.md)")
-        if self.wait_for_recorder:
-            return self.recorder_stall()
-        return f"stalled at t = {t:.3f} s"
+        return self.stalled()
 
     def on_torque(self, source: str, msg: WrenchStamped) -> None:
         t_ns = stamp_ns(msg.header.stamp)
@@ -133,31 +122,15 @@ class AgenaPlantNode(PlantBase):
         self.commands[t_ns] = np.array(msg.effort, dtype=float)
         self.try_advance()
 
-    def try_advance(self) -> None:
-        while self.started and not self.finished and not self.failure:
-            have = self.torques.get(self.t_ns, {})
-            if len(have) < len(self.sources) or self.t_ns not in self.commands:
-                return
-            if self.t_ns >= self.end_ns:
-                self.finished = True
-                self.wall_end = time.monotonic()
-                return
-            if self.held_by_recorder(RECORDER_WINDOW * self.step_ns):
-                return
-            try:
-                self.plant.advance(self.torques.pop(self.t_ns, {}), self.commands.pop(self.t_ns))
-            except FloatingPointError as e:
-                self.fail(str(e))
-                return
-            self.k, self.t_ns = self.plant.k, self.plant.t_ns
-            self.last_progress = time.monotonic()
-            self.publish_state()
+    def inputs_ready(self) -> bool:
+        return len(self.torques.get(self.t_ns, {})) >= len(self.sources) and self.t_ns in self.commands
+
+    def advance(self) -> None:
+        self.plant.advance(self.torques.pop(self.t_ns, {}), self.commands.pop(self.t_ns))
 
     def publish_state(self) -> None:
         p = self.plant
-        clock = Clock()
-        set_stamp(clock.clock, self.t_ns)
-        self.send(self.clock_pub, clock)
+        self.publish_clock()
         omega = p.x[4:7]
         for pub, frame, q in ((self.state_pub, "eci", p.eci_attitude()), (self.attitude_pub, "orbit", p.x[0:4])):
             msg = Odometry()

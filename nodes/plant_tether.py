@@ -13,11 +13,9 @@ Parameters: ``scenario_text`` (the scenario, as the runner passes it), the waits
 from __future__ import annotations
 
 import sys
-import time
 from typing import Any
 
 from geometry_msgs.msg import WrenchStamped
-from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from spacecraft_sim.scenario import loads
@@ -25,7 +23,7 @@ from spacecraft_sim.tether_plant import TetherPlant
 
 from spacecraft_sim import contract
 
-from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_stamp, stamp_ns
+from .common import DATA_QOS, PlantBase, set_stamp, stamp_ns
 from .main import run_node
 
 DEFAULTS: dict[str, Any] = {
@@ -51,7 +49,6 @@ class TetherPlantNode(PlantBase):
         self.min_clock_subs = int(p("min_clock_subscribers"))
         self.min_state_subs = int(p("min_state_subscribers"))
         self.wait_for_controller = bool(p("wait_for_controller"))
-        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
         self.state_pub = self.create_publisher(JointState, contract.TETHER_STATE, DATA_QOS)
         self.commands: dict[int, float] = {}
         self.command_sub = self.create_subscription(WrenchStamped, contract.TENSION_COMMAND, self.on_command, DATA_QOS)
@@ -67,21 +64,12 @@ class TetherPlantNode(PlantBase):
             missing.append(f"a publisher of {contract.TENSION_COMMAND} (node controller)")
         return missing
 
-    def begin(self) -> None:
-        self.publish_state()
-        self.try_advance()
-
-    def on_tick(self) -> None:
-        self.try_advance()
-
     def describe_stall(self, timeout: float) -> str:
         t = self.t_ns * 1e-9
         if self.t_ns not in self.commands:
             return (f"no {contract.TENSION_COMMAND} stamped t = {t:.3f} s within {timeout:g} s: the controller is "
                     "silent (node 'controller', or your external controller: see msgs_doc/topics/tether.md)")
-        if self.wait_for_recorder:
-            return self.recorder_stall()
-        return f"stalled at t = {t:.3f} s"
+        return self.stalled()
 
     def on_command(self, msg: WrenchStamped) -> None:
         t_ns = stamp_ns(msg.header.stamp)
@@ -89,29 +77,14 @@ class TetherPlantNode(PlantBase):
             self.commands[t_ns] = float(msg.wrench.force.x)
             self.try_advance()
 
-    def try_advance(self) -> None:
-        while self.started and not self.finished and not self.failure:
-            if self.t_ns not in self.commands:
-                return
-            if self.t_ns >= self.end_ns:
-                self.finished = True
-                self.wall_end = time.monotonic()
-                return
-            if self.held_by_recorder(RECORDER_WINDOW * self.step_ns):
-                return
-            try:
-                self.plant.advance(self.commands.pop(self.t_ns))
-            except FloatingPointError as e:
-                self.fail(str(e))
-                return
-            self.k, self.t_ns = self.plant.k, self.plant.t_ns
-            self.last_progress = time.monotonic()
-            self.publish_state()
+    def inputs_ready(self) -> bool:
+        return self.t_ns in self.commands
+
+    def advance(self) -> None:
+        self.plant.advance(self.commands.pop(self.t_ns))
 
     def publish_state(self) -> None:
-        clock = Clock()
-        set_stamp(clock.clock, self.t_ns)
-        self.send(self.clock_pub, clock)
+        self.publish_clock()
         state = JointState()
         set_stamp(state.header.stamp, self.t_ns)
         state.header.frame_id = "orbit"

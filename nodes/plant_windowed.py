@@ -18,14 +18,13 @@ import time
 from typing import Any
 
 import numpy as np
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
 from spacecraft_sim import contract
 
-from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class, set_stamp
+from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class
 from .main import run_node
 from .windows import pack, unpack
 
@@ -61,7 +60,6 @@ class WindowedPlantNode(PlantBase):
                                    int(p("window_steps")), float(p("tolerance")))
         self.sources = sorted(s for s in p("torque_sources") if s)
         self.min_stage_subs = int(p("min_stage_subscribers"))
-        self.clock_pub = self.create_publisher(Clock, contract.CLOCK, DATA_QOS)
         self.stages_pub = self.create_publisher(Float64MultiArray, contract.PLANT_STAGES, DATA_QOS)
         self.trajectory_pub = self.create_publisher(Float64MultiArray, contract.PLANT_TRAJECTORY, DATA_QOS)
         self.torque_subs = {
@@ -115,9 +113,7 @@ class WindowedPlantNode(PlantBase):
         if self.steps >= 0 and silent:
             names = ", ".join(f"'torque_{s}' ({contract.torque_stages(s)})" for s in silent)
             return f"no torque for the window at t = {t:.3f} s (pass {self.plant.passes}) within {timeout:g} s from node(s) {names}"
-        if self.wait_for_recorder:
-            return self.recorder_stall()
-        return f"stalled at t = {t:.3f} s"
+        return self.stalled()
 
     # --- inputs -------------------------------------------------------------------------------
     def on_torque(self, source: str, msg: Float64MultiArray) -> None:
@@ -141,9 +137,7 @@ class WindowedPlantNode(PlantBase):
         self.steps = steps
         self.plant.begin(steps)
         self.answers = {}
-        clock = Clock()
-        set_stamp(clock.clock, self.t_ns)
-        self.send(self.clock_pub, clock)
+        self.publish_clock()
         self.publish_stages()
 
     def publish_stages(self) -> None:
