@@ -68,7 +68,7 @@ class ControllerNode(SimNode):
             )
             out = Vector3Stamped()
             set_stamp(out.header.stamp, t_next)
-            out.header.frame_id = "body"
+            out.header.frame_id = contract.BODY
             set_vec(out.vector, m)
             self.send(self.pub, out)
             self.done = t_next

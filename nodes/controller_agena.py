@@ -111,13 +111,13 @@ class AgenaControllerNode(SimNode):
                                        + ", ".join(f"{v:.3f}" for v in dipole))
             cmd = JointState()
             set_stamp(cmd.header.stamp, t)
-            cmd.header.frame_id = "body"
+            cmd.header.frame_id = contract.BODY
             cmd.name = self.names
             cmd.effort = [float(v) for v in tau]
             self.send(self.torque_pub, cmd)
             out = Vector3Stamped()
             set_stamp(out.header.stamp, t)
-            out.header.frame_id = "body"
+            out.header.frame_id = contract.BODY
             set_vec(out.vector, dipole)
             self.send(self.dipole_pub, out)
             self.next_ns = t + self.step_ns

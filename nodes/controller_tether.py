@@ -49,7 +49,7 @@ class TetherControllerNode(SimNode):
         while (t_next := self.done + self.step_ns if self.done >= 0 else 0) in self.pending:
             out = WrenchStamped()
             set_stamp(out.header.stamp, t_next)
-            out.header.frame_id = "tether"
+            out.header.frame_id = contract.TETHER_FRAME
             out.wrench.force.x = self.law.tension(self.pending.pop(t_next))
             self.send(self.pub, out)
             self.done = t_next

@@ -98,7 +98,7 @@ class EnvironmentNode(SimNode):
             return
         self._last = t_ns
         if t_ns % self.step_ns:
-            self.fail(f"/clock t = {t_ns} ns is not a whole number of steps of {self.step_ns} ns")
+            self.fail(f"{contract.CLOCK} t = {t_ns} ns is not a whole number of steps of {self.step_ns} ns")
             return
         s = self.batches.at(t_ns // self.step_ns)
         orbit = self._stamped(Odometry, t_ns)

@@ -81,7 +81,7 @@ class EstimatorNode(SimNode):
     def message(out: Any) -> Odometry:
         msg = Odometry()
         set_stamp(msg.header.stamp, out.stamp_ns)
-        msg.header.frame_id, msg.child_frame_id = "eci", "body"
+        msg.header.frame_id, msg.child_frame_id = contract.ECI, contract.BODY
         set_quat(msg.pose.pose.orientation, out.q)
         set_vec(msg.twist.twist.angular, out.omega)
         pose, twist = odometry_covariances(out.q, out.covariance)

@@ -248,8 +248,8 @@ class FoxgloveBridgeNode(SimNode):
 
         q = deserialize_message(data, Odometry).pose.pose.orientation
         sec, nsec = divmod(t_ns + self.time_offset_ns, 1_000_000_000)
-        self.transform.log(FrameTransform(timestamp=Timestamp(sec=sec, nsec=nsec), parent_frame_id="eci",
-                                          child_frame_id="body", translation=Vector3(x=0.0, y=0.0, z=0.0),
+        self.transform.log(FrameTransform(timestamp=Timestamp(sec=sec, nsec=nsec), parent_frame_id=contract.ECI,
+                                          child_frame_id=contract.BODY, translation=Vector3(x=0.0, y=0.0, z=0.0),
                                           rotation=Quaternion(x=q.x, y=q.y, z=q.z, w=q.w)), log_time=t_ns + self.time_offset_ns)
 
     def _resync(self) -> None:

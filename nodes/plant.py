@@ -190,8 +190,8 @@ class PlantNode(PlantBase):
         self.publish_clock()
         state = Odometry()
         set_stamp(state.header.stamp, self.t_ns)
-        state.header.frame_id = "eci"
-        state.child_frame_id = "body"
+        state.header.frame_id = contract.ECI
+        state.child_frame_id = contract.BODY
         set_quat(state.pose.pose.orientation, self.plant.q)
         set_vec(state.twist.twist.angular, self.plant.omega)
         self.send(self.state_pub, state)

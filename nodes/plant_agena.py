@@ -132,17 +132,17 @@ class AgenaPlantNode(PlantBase):
         p = self.plant
         self.publish_clock()
         omega = p.x[4:7]
-        for pub, frame, q in ((self.state_pub, "eci", p.eci_attitude()), (self.attitude_pub, "orbit", p.x[0:4])):
+        for pub, frame, q in ((self.state_pub, contract.ECI, p.eci_attitude()), (self.attitude_pub, contract.ORBIT_FRAME, p.x[0:4])):
             msg = Odometry()
             set_stamp(msg.header.stamp, self.t_ns)
             msg.header.frame_id = frame
-            msg.child_frame_id = "body"
+            msg.child_frame_id = contract.BODY
             set_quat(msg.pose.pose.orientation, q)
             set_vec(msg.twist.twist.angular, omega)
             self.send(pub, msg)
         gimbals = JointState()
         set_stamp(gimbals.header.stamp, self.t_ns)
-        gimbals.header.frame_id = "body"
+        gimbals.header.frame_id = contract.BODY
         gimbals.name = self.names
         gimbals.position = [float(v) for v in p.x[7:]]
         gimbals.velocity = [float(v) for v in p.gimbal_rates()]

@@ -87,7 +87,7 @@ class TetherPlantNode(PlantBase):
         self.publish_clock()
         state = JointState()
         set_stamp(state.header.stamp, self.t_ns)
-        state.header.frame_id = "orbit"
+        state.header.frame_id = contract.ORBIT_FRAME
         state.name = JOINTS
         p = self.plant
         state.position = [p.length, p.angle]

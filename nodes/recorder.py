@@ -202,16 +202,16 @@ class WindowRecords:
         self.sources = sources
         self.window_topics = {contract.PLANT_STAGES, contract.PLANT_TRAJECTORY, contract.ENV_STAGES,
                               *(contract.torque_stages(s) for s in sources)}
-        eci = {"header.frame_id": "eci"}
-        self.state_t = CdrTemplate(Odometry, {"header.frame_id": "eci", "child_frame_id": "body"},
+        eci = {"header.frame_id": contract.ECI}
+        self.state_t = CdrTemplate(Odometry, {"header.frame_id": contract.ECI, "child_frame_id": contract.BODY},
                                    ["pose.pose.orientation.w", *vf("pose.pose.orientation"), *vf("twist.twist.angular")])
-        self.orbit_t = CdrTemplate(Odometry, {"header.frame_id": "eci", "child_frame_id": "eci",
+        self.orbit_t = CdrTemplate(Odometry, {"header.frame_id": contract.ECI, "child_frame_id": contract.ECI,
                                               "pose.pose.orientation.w": 1.0},
                                    [*vf("pose.pose.position"), *vf("twist.twist.linear")])
         self.field_t = CdrTemplate(MagneticField, eci, list(vf("magnetic_field")))
         self.vector_t = CdrTemplate(Vector3Stamped, eci, list(vf("vector")))
         self.pressure_t = CdrTemplate(FluidPressure, eci, ["fluid_pressure"])
-        self.torque_t = CdrTemplate(WrenchStamped, {"header.frame_id": "body"}, list(vf("wrench.torque")))
+        self.torque_t = CdrTemplate(WrenchStamped, {"header.frame_id": contract.BODY}, list(vf("wrench.torque")))
         self.env: dict[int, Any] = {}
         self.trajectory: dict[int, Any] = {}
         self.torques: dict[tuple[str, int, int], Any] = {}

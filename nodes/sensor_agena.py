@@ -74,7 +74,7 @@ class AgenaSensorNode(SimNode):
         y = self.model.measure(self.sensor, k, self._state(q=quat_from_msg(msg.pose.pose.orientation)))
         out = Vector3Stamped()
         set_stamp(out.header.stamp, t_ns)
-        out.header.frame_id = "orbit"
+        out.header.frame_id = contract.ORBIT_FRAME
         set_vec(out.vector, (y[0], y[1], 0.0) if self.sensor == "horizon" else (0.0, 0.0, y[0]))
         self.send(self.pub, out)
 
@@ -86,7 +86,7 @@ class AgenaSensorNode(SimNode):
         y = self.model.measure("gimbals", k, self._state(sigma=np.array(msg.position, dtype=float)))
         out = JointState()
         set_stamp(out.header.stamp, t_ns)
-        out.header.frame_id = "body"
+        out.header.frame_id = contract.BODY
         out.name = list(msg.name)
         out.position = [float(v) for v in y]
         self.send(self.pub, out)

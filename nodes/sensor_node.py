@@ -153,7 +153,7 @@ class SensorNode(SimNode):
     def message(self, t_ns: int, reading: Any) -> Any:
         if self.model.kind == "transits":
             msg = PointCloud2()
-            msg.header.frame_id = "body"
+            msg.header.frame_id = contract.BODY
             msg.height, msg.width = 1, len(reading.transits)
             msg.fields = TRANSIT_FIELDS
             msg.is_bigendian, msg.point_step, msg.is_dense = False, TRANSIT.size, True
@@ -161,7 +161,7 @@ class SensorNode(SimNode):
             msg.data = b"".join(TRANSIT.pack(*row) for row in reading.transits)
         elif self.sensor == "gyro":
             msg = Imu()
-            msg.header.frame_id = "body"
+            msg.header.frame_id = contract.BODY
             msg.orientation_covariance[0] = -1.0  # no orientation (REP 145)
             msg.linear_acceleration_covariance[0] = -1.0  # no acceleration
             set_vec(msg.angular_velocity, published_vector(self.model, reading))
@@ -169,13 +169,13 @@ class SensorNode(SimNode):
             msg.angular_velocity_covariance = [var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, var]
         elif self.sensor == "magnetometer":
             msg = MagneticField()
-            msg.header.frame_id = "body"
+            msg.header.frame_id = contract.BODY
             set_vec(msg.magnetic_field, published_vector(self.model, reading))
             var = self.noise_std**2
             msg.magnetic_field_covariance = [var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, var]
         else:
             msg = Vector3Stamped()
-            msg.header.frame_id = "lvlh" if self.model.kind == "angles" else "body"
+            msg.header.frame_id = contract.LVLH if self.model.kind == "angles" else contract.BODY
             set_vec(msg.vector, published_vector(self.model, reading))
         set_stamp(msg.header.stamp, t_ns)
         return msg

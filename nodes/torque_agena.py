@@ -61,7 +61,7 @@ class AgenaTorqueNode(SimNode):
             dipole = vec(msgs[contract.DIPOLE_COMMAND].vector) if contract.DIPOLE_COMMAND in msgs else None
             out = WrenchStamped()
             set_stamp(out.header.stamp, t)
-            out.header.frame_id = "body"
+            out.header.frame_id = contract.BODY
             set_vec(out.wrench.torque, self.model.torque(t, q, dipole))
             self.send(self.pub, out)
 

@@ -88,7 +88,7 @@ class MagneticActuatorNode(TorqueNode):
         """``/actuator/dipole``: the dipole held in the body over the step (or window) from ``t_ns``."""
         applied = Vector3Stamped()
         set_stamp(applied.header.stamp, t_ns)
-        applied.header.frame_id = "body"
+        applied.header.frame_id = contract.BODY
         set_vec(applied.vector, dipole)
         self.send(self.dipole_pub, applied)
 

@@ -122,7 +122,7 @@ class TorqueNode(SimNode):
         env.__dict__.update(extra)
         out = WrenchStamped()
         set_stamp(out.header.stamp, t_ns)
-        out.header.frame_id = "body"
+        out.header.frame_id = contract.BODY
         set_vec(out.wrench.torque, self.model.torque(q, omega, env))
         self.send(self.pub, out)
 
