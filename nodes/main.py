@@ -113,11 +113,14 @@ def write_status(status: dict[str, Any], path: str | None = None) -> None:
     if not path:
         return
     tmp = f"{path}.{os.getpid()}.tmp"
-    with open(tmp, "w") as f:
-        json.dump(status, f, sort_keys=True)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w") as f:
+            json.dump(status, f, sort_keys=True)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:  # the run goes on; its summary then lacks this node's counts
+        print(f"warning: cannot write the node's status to {path}: {exc}", file=sys.stderr, flush=True)
 
 
 def run_node(factory: Callable[..., Any], args: list[str] | None = None) -> int:
