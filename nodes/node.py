@@ -61,9 +61,10 @@ def parameters(name: str) -> dict[str, Any]:
     # a model node's class holds its model's parameters; any other node's module its DEFAULTS
     params: dict[str, Any] = dict(getattr(cls, "defaults", None) or getattr(module, "DEFAULTS", None) or {})
     params.update(getattr(module, "EXTRA", None) or {})
-    for base in (torque_node.TorqueNode, sensor_node.SensorNode):
+    for base, common in ((torque_node.TorqueNode, torque_node.BASE_PARAMETERS),
+                         (sensor_node.SensorNode, sensor_node.BASE_PARAMETERS)):
         if issubclass(cls, base):
-            params.update(sys.modules[base.__module__].BASE_PARAMETERS)
+            params.update(common)
     return params
 
 
