@@ -32,8 +32,9 @@ from .commands.args import domain_id, tcp_port
 from .commands.bag import bag_check
 from .commands.bag_location import MIN_FREE_BYTES, BagLocationError, bag_location, safe_name
 from .commands.reports import agena_report, control_report, deviations, estimate_report, seed001_report
-from .commands.run import NODE_MODULES, graph_command, node_command, run_command
+from .commands.run import graph_command, node_command, run_command
 from .commands.startup import Terminated, end_start_up, guard_start_up
+from .node import NODES as NODE_MODULES  # every node by name (nodes/node.py)
 
 __all__ = ["MIN_FREE_BYTES", "NODE_MODULES", "BagLocationError", "bag_location", "main", "safe_name"]
 

@@ -25,7 +25,8 @@ from sensor_msgs.msg import JointState
 
 from spacecraft_sim.agena.simulate import AgenaSensors
 
-from . import topics
+from spacecraft_sim import contract
+
 from .common import DATA_QOS, SimNode, quat_from_msg, set_stamp, set_vec, stamp_ns
 from .torque_agena import scenario_of
 
@@ -43,11 +44,11 @@ class AgenaSensorNode(SimNode):
         self.n_cmg = len(s.craft.cmgs)
         self.done = -1
         msg_type = JointState if self.sensor == "gimbals" else Vector3Stamped
-        self.pub = self.create_publisher(msg_type, f"/sensors/{self.sensor}", DATA_QOS)
+        self.pub = self.create_publisher(msg_type, contract.sensor(self.sensor), DATA_QOS)
         if self.sensor == "gimbals":
-            self.create_subscription(JointState, topics.GIMBALS, self.on_gimbals, DATA_QOS)
+            self.create_subscription(JointState, contract.GIMBALS, self.on_gimbals, DATA_QOS)
         else:
-            self.create_subscription(Odometry, topics.ORBIT_ATTITUDE, self.on_attitude, DATA_QOS)
+            self.create_subscription(Odometry, contract.ORBIT_ATTITUDE, self.on_attitude, DATA_QOS)
 
     def _state(self, q: np.ndarray | None = None, sigma: np.ndarray | None = None) -> np.ndarray:
         x = np.zeros(7 + self.n_cmg)
@@ -73,7 +74,7 @@ class AgenaSensorNode(SimNode):
         y = self.model.measure(self.sensor, k, self._state(q=quat_from_msg(msg.pose.pose.orientation)))
         out = Vector3Stamped()
         set_stamp(out.header.stamp, t_ns)
-        out.header.frame_id = "orbit"
+        out.header.frame_id = contract.ORBIT_FRAME
         set_vec(out.vector, (y[0], y[1], 0.0) if self.sensor == "horizon" else (0.0, 0.0, y[0]))
         self.send(self.pub, out)
 
@@ -85,19 +86,25 @@ class AgenaSensorNode(SimNode):
         y = self.model.measure("gimbals", k, self._state(sigma=np.array(msg.position, dtype=float)))
         out = JointState()
         set_stamp(out.header.stamp, t_ns)
-        out.header.frame_id = "body"
+        out.header.frame_id = contract.BODY
         out.name = list(msg.name)
         out.position = [float(v) for v in y]
         self.send(self.pub, out)
 
 
 class HorizonNode(AgenaSensorNode):
+    """Agena sensor node ``sensor_horizon`` (seed 002, ``kind: agena``): roll and pitch against the orbit frame."""
+
     sensor = "horizon"
 
 
 class GimbalsNode(AgenaSensorNode):
+    """Agena sensor node ``sensor_gimbals`` (seed 002, ``kind: agena``): the gimbal pick-offs."""
+
     sensor = "gimbals"
 
 
 class SunYawNode(AgenaSensorNode):
+    """Agena sensor node ``sensor_sun_yaw`` (seed 002, ``kind: agena``): yaw from the sun sensor."""
+
     sensor = "sun_yaw"
