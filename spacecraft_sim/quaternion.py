@@ -16,12 +16,23 @@ Seed 000's attitude angles are a 3-1-2 sequence from inertial to body: ``psi`` a
 Z axis, ``phi`` about the first-displaced x axis, ``theta`` about the second-displaced y axis
 (the nominal spin axis), so that ``C_body_from_inertial = R_y(theta) R_x(phi) R_z(psi)`` with the
 frame-rotation matrices ``R_i`` below.
+
+Vectorised rotations of a series (the analysis) go through :func:`rotation`, a
+``scipy.spatial.transform.Rotation`` of the same attitudes (scipy orders a quaternion scalar
+**last**, ``[x, y, z, w]``; :func:`rotation` reorders, and its ``apply`` is ``rotate``, body to
+inertial).  The hot paths of the plant and the torques keep the closed forms below
+(:func:`rotate_inverse_many`), which the graph and the plain loop share to the bit.
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 Array = NDArray[np.float64]
 
@@ -102,17 +113,34 @@ def rotate_inverse(q: ArrayLike, v: ArrayLike) -> Array:
 
 
 def rotate_inverse_many(q: ArrayLike, v: ArrayLike) -> Array:
-    """Row-wise :func:`rotate_inverse`: ``(N, 4)`` quaternions, ``(N, 3)`` inertial vectors ->
-    ``(N, 3)`` body vectors (``C(q_n)^T v_n``; ``q_n`` taken as unit)."""
+    """Row-wise :func:`rotate_inverse`, broadcast over leading axes: quaternions ``(..., 4)`` and
+    inertial vectors ``(..., 3)`` -> body vectors (``C(q)^T v``; ``q`` taken as unit)."""
     q = np.asarray(q, dtype=float)
     v = np.asarray(v, dtype=float)
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    vx, vy, vz = v[:, 0], v[:, 1], v[:, 2]
-    out = np.empty((q.shape[0], 3))
-    out[:, 0] = (1 - 2 * (y * y + z * z)) * vx + 2 * (x * y + w * z) * vy + 2 * (x * z - w * y) * vz
-    out[:, 1] = 2 * (x * y - w * z) * vx + (1 - 2 * (x * x + z * z)) * vy + 2 * (y * z + w * x) * vz
-    out[:, 2] = 2 * (x * z + w * y) * vx + 2 * (y * z - w * x) * vy + (1 - 2 * (x * x + y * y)) * vz
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
+    out = np.empty(np.broadcast_shapes(q.shape[:-1], v.shape[:-1]) + (3,))
+    out[..., 0] = (1 - 2 * (y * y + z * z)) * vx + 2 * (x * y + w * z) * vy + 2 * (x * z - w * y) * vz
+    out[..., 1] = 2 * (x * y - w * z) * vx + (1 - 2 * (x * x + z * z)) * vy + 2 * (y * z + w * x) * vz
+    out[..., 2] = 2 * (x * z + w * y) * vx + 2 * (y * z - w * x) * vy + (1 - 2 * (x * x + y * y)) * vz
     return out
+
+
+def rotation(q: ArrayLike) -> Rotation:
+    """The attitude(s) ``q`` (``(4,)`` or ``(N, 4)``, scalar first, body to inertial) as a
+    ``scipy.spatial.transform.Rotation`` (scalar last inside; normalised by scipy): its
+    ``apply(v)`` is :func:`rotate` (body to inertial), ``inv().apply(v)`` :func:`rotate_inverse`,
+    ``as_matrix()`` :func:`dcm`."""
+    from scipy.spatial.transform import Rotation
+
+    q = np.asarray(q, dtype=float)
+    return Rotation.from_quat(np.concatenate((q[..., 1:], q[..., :1]), axis=-1))
+
+
+def rotate_many(q: ArrayLike, v: ArrayLike) -> Array:
+    """Row-wise :func:`rotate`: ``(N, 4)`` attitudes, ``(N, 3)`` body vectors (or one ``(3,)`` for
+    all) -> ``(N, 3)`` inertial vectors, by :func:`rotation` (the quaternions need not be unit)."""
+    return np.asarray(rotation(np.atleast_2d(q)).apply(np.asarray(v, dtype=float)), dtype=float)
 
 
 def derivative(q: ArrayLike, omega_body: ArrayLike) -> Array:
@@ -147,22 +175,28 @@ def body_from_inertial_312(psi: float, phi: float, theta: float) -> Array:
     return frame_rotation(1, theta) @ frame_rotation(0, phi) @ frame_rotation(2, psi)
 
 
-def euler312_from_dcm(c_body_from_inertial: ArrayLike) -> tuple[float, float, float]:
-    """``(psi, phi, theta)`` of a body-from-inertial matrix; ``phi`` in [-pi/2, pi/2].
+def euler312_from_quaternion(q: ArrayLike) -> tuple[Any, Any, Any]:
+    """``(psi, phi, theta)`` of attitude quaternions (body to inertial, as above); ``phi`` in
+    [-pi/2, pi/2], ``psi`` and ``theta`` in (-pi, pi].
 
-    With ``C = R_y(theta) R_x(phi) R_z(psi)``: ``C[1] = (-cos(phi) sin(psi), cos(phi) cos(psi),
-    sin(phi))``, ``C[0, 2] = -sin(theta) cos(phi)`` and ``C[2, 2] = cos(theta) cos(phi)``.
+    ``q`` is one quaternion ``(4,)`` (three floats back) or a series ``(..., 4)`` (three arrays),
+    taken as unit.  With ``C = dcm(q).T = R_y(theta) R_x(phi) R_z(psi)`` (inertial into body):
+    ``C[1] = (-cos(phi) sin(psi), cos(phi) cos(psi), sin(phi))``, ``C[0, 2] = -sin(theta) cos(phi)``
+    and ``C[2, 2] = cos(theta) cos(phi)``; the five elements are formed from ``q`` directly.
     """
-    c = np.asarray(c_body_from_inertial, dtype=float)
-    phi = float(np.arcsin(np.clip(c[1, 2], -1.0, 1.0)))
-    psi = float(np.arctan2(-c[1, 0], c[1, 1]))
-    theta = float(np.arctan2(-c[0, 2], c[2, 2]))
+    q = np.asarray(q, dtype=float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    c10 = 2 * (x * y - w * z)  # C[i, j] = dcm(q)[j, i]
+    c11 = 1 - 2 * (x * x + z * z)
+    c12 = 2 * (y * z + w * x)
+    c02 = 2 * (x * z - w * y)
+    c22 = 1 - 2 * (x * x + y * y)
+    phi = np.arcsin(np.clip(c12, -1.0, 1.0))
+    psi = np.arctan2(-c10, c11)
+    theta = np.arctan2(-c02, c22)
+    if q.ndim == 1:
+        return float(psi), float(phi), float(theta)
     return psi, phi, theta
-
-
-def euler312_from_quaternion(q: ArrayLike) -> tuple[float, float, float]:
-    """``(psi, phi, theta)`` of an attitude quaternion (body to inertial, as above)."""
-    return euler312_from_dcm(dcm(q).T)
 
 
 def quaternion_from_euler312(psi: float, phi: float, theta: float) -> Array:

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .. import quaternion as quat
 from ..constants import ARCSEC
 
 Array = NDArray[np.float64]
@@ -36,10 +37,6 @@ PAPER_TIMES_MIN = (5, 10, 15, 20, 25, 30, 35, 40, 45)
 """Sample times of seed 000's Tables 2 and 3, min."""
 
 
-def _wrap(a: ArrayLike) -> Array:
-    """Angle(s) wrapped into (-pi, pi] (as :func:`spacecraft_sim.quaternion.wrap_angle`)."""
-    return -((np.pi - np.asarray(a, dtype=float)) % (2.0 * np.pi) - np.pi)
-
 
 # --- 3-1-2 angles of a series ------------------------------------------------------------------
 
@@ -47,26 +44,14 @@ def _wrap(a: ArrayLike) -> Array:
 def euler312_series(q: ArrayLike) -> tuple[Array, Array, Array]:
     """``(psi, phi, theta)`` of an attitude series ``q`` (N, 4), body -> inertial, ``[w, x, y, z]``.
 
-    The same angles as :func:`spacecraft_sim.quaternion.euler312_from_quaternion`, vectorised:
-    with ``C = R_y(theta) R_x(phi) R_z(psi)`` (inertial into body), ``phi = asin C[1,2]``,
-    ``psi = atan2(-C[1,0], C[1,1])``, ``theta = atan2(-C[0,2], C[2,2])``.  ``theta`` (the spin
-    angle, 3 rpm for ARRS) and ``psi`` are unwrapped along the series (``np.unwrap``), so the
+    :func:`spacecraft_sim.quaternion.euler312_from_quaternion` of every sample, with ``theta`` (the
+    spin angle, 3 rpm for ARRS) and ``psi`` unwrapped along the series (``np.unwrap``), so the
     samples must be less than half a turn apart (10 s at 3 rpm); ``phi`` stays in [-pi/2, pi/2].
     The quaternions need not be normalised (each is divided by its norm).
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
-    w, x, y, z = q.T
-    # Elements of C = dcm(q).T (body from inertial): C[i, j] = dcm[j, i].
-    c10 = 2.0 * (x * y - w * z)  # dcm[0, 1]
-    c11 = 1.0 - 2.0 * (x * x + z * z)  # dcm[1, 1]
-    c12 = 2.0 * (y * z + w * x)  # dcm[2, 1]
-    c02 = 2.0 * (x * z - w * y)  # dcm[2, 0]
-    c22 = 1.0 - 2.0 * (x * x + y * y)  # dcm[2, 2]
-    phi = np.arcsin(np.clip(c12, -1.0, 1.0))
-    psi = np.unwrap(np.arctan2(-c10, c11))
-    theta = np.unwrap(np.arctan2(-c02, c22))
-    return psi, phi, theta
+    psi, phi, theta = quat.euler312_from_quaternion(q / np.linalg.norm(q, axis=1, keepdims=True))
+    return np.unwrap(psi), phi, np.unwrap(theta)
 
 
 # --- Deviations --------------------------------------------------------------------------------
@@ -93,18 +78,18 @@ class Deviations:
         self._check(other)
         return Deviations(
             self.t,
-            _wrap(self.d_psi + other.d_psi),
-            _wrap(self.d_phi + other.d_phi),
-            _wrap(self.d_theta + other.d_theta),
+            quat.wrap_angle(self.d_psi + other.d_psi),
+            quat.wrap_angle(self.d_phi + other.d_phi),
+            quat.wrap_angle(self.d_theta + other.d_theta),
         )
 
     def __sub__(self, other: Deviations) -> Deviations:
         self._check(other)
         return Deviations(
             self.t,
-            _wrap(self.d_psi - other.d_psi),
-            _wrap(self.d_phi - other.d_phi),
-            _wrap(self.d_theta - other.d_theta),
+            quat.wrap_angle(self.d_psi - other.d_psi),
+            quat.wrap_angle(self.d_phi - other.d_phi),
+            quat.wrap_angle(self.d_theta - other.d_theta),
         )
 
     def angle(self, name: str) -> Array:
@@ -134,7 +119,7 @@ def deviations(t: ArrayLike, q_run: ArrayLike, q_ref: ArrayLike) -> Deviations:
         raise ValueError(f"q_run {q_run.shape}, q_ref {q_ref.shape} and t ({t.size},) disagree")
     run = euler312_series(q_run)
     ref = euler312_series(q_ref)
-    d_psi, d_phi, d_theta = (_wrap(a - b) for a, b in zip(run, ref))
+    d_psi, d_phi, d_theta = (quat.wrap_angle(a - b) for a, b in zip(run, ref))
     return Deviations(t, d_psi, d_phi, d_theta)
 
 
@@ -229,17 +214,12 @@ def spin_rate_change(omega_run: ArrayLike, omega_ref: ArrayLike, axis: int = 1) 
 
 
 def inertial_momentum(q: ArrayLike, omega: ArrayLike, inertia: ArrayLike) -> Array:
-    """Angular momentum in the inertial frame, ``dcm(q) @ I @ omega`` (N m s), shape (N, 3)."""
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    """Angular momentum in the inertial frame, ``rotate(q, I @ omega)`` (N m s), shape (N, 3), by
+    :func:`spacecraft_sim.quaternion.rotate_many` (the quaternions need not be normalised)."""
     w = np.atleast_2d(np.asarray(omega, dtype=float))
     inertia = np.asarray(inertia, dtype=float)
     inertia = np.diag(inertia) if inertia.shape == (3,) else inertia.reshape(3, 3)
-    h_body = w @ inertia.T
-    # Rotate body -> inertial: v + 2 w (u x v) + 2 u x (u x v), u the vector part.
-    qw, u = q[:, :1], q[:, 1:]
-    uv = np.cross(u, h_body)
-    return h_body + 2.0 * qw * uv + 2.0 * np.cross(u, uv)
+    return quat.rotate_many(q, w @ inertia.T)
 
 
 def momentum_precession(

@@ -21,6 +21,7 @@ from spacecraft_sim.analysis import (
     additive_residual,
     deviations,
     euler312_series,
+    inertial_momentum,
     momentum_precession,
     prediction_time,
     spin_rate_change,
@@ -58,16 +59,31 @@ def _dev(runs, name):
 # --- 3-1-2 series ------------------------------------------------------------------------------
 
 
-def test_euler312_series_matches_scalar_function():
+def test_euler312_series_matches_scipy():
+    """The series' angles against scipy's intrinsic Z-X-Y (an outside oracle), for unnormalised q."""
+    from scipy.spatial.transform import Rotation
+
     rng = np.random.default_rng(0)
-    q = rng.normal(size=(200, 4))
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    q = rng.normal(size=(200, 4)) * rng.uniform(0.5, 2.0, size=(200, 1))
     psi, phi, theta = euler312_series(q)
-    for k in range(len(q)):
-        p0, f0, t0 = quat.euler312_from_quaternion(q[k])
-        assert quat.wrap_angle(psi[k] - p0) == pytest.approx(0.0, abs=1e-12)
-        assert phi[k] == pytest.approx(f0, abs=1e-12)
-        assert quat.wrap_angle(theta[k] - t0) == pytest.approx(0.0, abs=1e-12)
+    want = Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_euler("ZXY")  # scipy: scalar last
+    np.testing.assert_allclose(quat.wrap_angle(psi - want[:, 0]), 0.0, atol=1e-12)
+    np.testing.assert_allclose(phi, want[:, 1], atol=1e-12)
+    np.testing.assert_allclose(quat.wrap_angle(theta - want[:, 2]), 0.0, atol=1e-12)
+
+
+def test_inertial_momentum_closed_form():
+    """Body turned 90 deg about z: the body x rate's momentum ``I_x w`` points along inertial y;
+    a spinner about body y at the 3-1-2 angles has ``H = I_y w`` along its inertial spin axis."""
+    inertia = np.diag([54.2, 65.0, 54.2])
+    q = quat.from_axis_angle([0, 0, 1], np.pi / 2)
+    h = inertial_momentum(np.array([q, 2.0 * q]), np.array([[0.3, 0, 0], [0.3, 0, 0]]), inertia)
+    np.testing.assert_allclose(h, [[0, 54.2 * 0.3, 0]] * 2, atol=1e-13)
+    psi, phi = 0.4, -0.2
+    q = quat.quaternion_from_euler312(psi, phi, 1.1)
+    axis = [-np.cos(phi) * np.sin(psi), np.cos(phi) * np.cos(psi), np.sin(phi)]  # C[1], the body y
+    np.testing.assert_allclose(inertial_momentum(q, [0, SPIN, 0], np.diag(inertia))[0],
+                               65.0 * SPIN * np.array(axis), rtol=0, atol=1e-14)
 
 
 def test_unwrapping_follows_several_spin_turns():

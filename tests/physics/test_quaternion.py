@@ -60,3 +60,88 @@ def test_kinematics_constant_rate_is_exact_rotation():
 def test_wrap_angle():
     assert quat.wrap_angle(3 * np.pi) == pytest.approx(np.pi)
     assert quat.wrap_angle(-0.5) == pytest.approx(-0.5)
+
+
+# --- scipy.spatial.transform.Rotation as the outside oracle -------------------------------------
+# scipy orders a quaternion scalar last, [x, y, z, w], and its Rotation.apply is the active rotation
+# (body vector -> inertial), the direction of quat.rotate; "ZXY" (upper case) is its intrinsic
+# sequence: Z, then the displaced X, then the twice-displaced Y, seed 000's 3-1-2.
+
+unit_quats = st.lists(st.floats(-1, 1), min_size=4, max_size=4).filter(lambda v: np.linalg.norm(v) > 1e-3)
+vectors = st.lists(st.floats(-10, 10), min_size=3, max_size=3)
+
+
+def _scipy(q):
+    from scipy.spatial.transform import Rotation
+
+    q = np.asarray(q, dtype=float)
+    return Rotation.from_quat(np.concatenate((q[..., 1:], q[..., :1]), axis=-1))
+
+
+def test_rotation_direction_and_scalar_order_against_scipy():
+    """90 deg about z takes body x to inertial y; the quaternion must be reordered for scipy."""
+    from scipy.spatial.transform import Rotation
+
+    q = quat.from_axis_angle([0, 0, 1], 90 * DEG)
+    np.testing.assert_allclose(quat.rotate(q, [1, 0, 0]), [0, 1, 0], atol=1e-15)
+    np.testing.assert_allclose(quat.rotate_inverse(q, [0, 1, 0]), [1, 0, 0], atol=1e-15)
+    oracle = Rotation.from_rotvec([0, 0, 90 * DEG])
+    np.testing.assert_allclose(oracle.apply([1, 0, 0]), [0, 1, 0], atol=1e-15)
+    np.testing.assert_allclose(quat.rotation(q).as_quat(), oracle.as_quat(), atol=1e-15)  # [x, y, z, w]
+    np.testing.assert_allclose(quat.rotation(q).apply([1, 0, 0]), [0, 1, 0], atol=1e-15)
+    # Read scalar first, the same four numbers are another rotation: the order is not a detail.
+    assert not np.allclose(Rotation.from_quat(q).apply([1, 0, 0]), [0, 1, 0], atol=1e-3)
+
+
+@given(unit_quats, unit_quats, vectors)
+@settings(max_examples=200, deadline=None)
+def test_algebra_matches_scipy(pv, qv, v):
+    p, q = quat.normalize(pv), quat.normalize(qv)
+    r = _scipy(q)
+    np.testing.assert_allclose(quat.dcm(q), r.as_matrix(), atol=1e-14)
+    np.testing.assert_allclose(quat.rotate(q, v), r.apply(v), atol=1e-12)
+    np.testing.assert_allclose(quat.rotate_inverse(q, v), r.inv().apply(v), atol=1e-12)
+    # p (x) q rotates by q first, then by p: scipy's r_p * r_q.
+    np.testing.assert_allclose(quat.dcm(quat.multiply(p, q)), (_scipy(p) * r).as_matrix(), atol=1e-14)
+    axis, angle = np.asarray(v) + [0.0, 0.0, 11.0], float(np.linalg.norm(pv))
+    from scipy.spatial.transform import Rotation
+
+    np.testing.assert_allclose(quat.dcm(quat.from_axis_angle(axis, angle)),
+                               Rotation.from_rotvec(axis / np.linalg.norm(axis) * angle).as_matrix(), atol=1e-14)
+    np.testing.assert_allclose(quat.dcm(quat.from_dcm(r.as_matrix())), r.as_matrix(), atol=1e-14)
+
+
+@given(angles, st.floats(-1.5, 1.5), angles)
+@settings(max_examples=200, deadline=None)
+def test_euler312_matches_scipy_intrinsic_zxy(psi, phi, theta):
+    from scipy.spatial.transform import Rotation
+
+    oracle = Rotation.from_euler("ZXY", [psi, phi, theta])
+    q = quat.quaternion_from_euler312(psi, phi, theta)
+    np.testing.assert_allclose(quat.dcm(q), oracle.as_matrix(), atol=1e-14)
+    np.testing.assert_allclose(quat.body_from_inertial_312(psi, phi, theta), oracle.as_matrix().T, atol=1e-14)
+    got = quat.euler312_from_quaternion(q)
+    want = _scipy(q).as_euler("ZXY")
+    assert abs(quat.wrap_angle(got[0] - want[0])) < 1e-12
+    assert got[1] == pytest.approx(want[1], abs=1e-12)
+    assert abs(quat.wrap_angle(got[2] - want[2])) < 1e-12
+
+
+def test_vectorised_rotations_and_angles_match_scipy():
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(500, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    v = rng.normal(size=(500, 3))
+    r = _scipy(q)
+    np.testing.assert_allclose(quat.rotate_inverse_many(q, v), r.inv().apply(v), atol=1e-14)
+    np.testing.assert_allclose(quat.rotate_many(q, v), r.apply(v), atol=1e-14)
+    np.testing.assert_allclose(quat.rotate_many(q, v[0]), r.apply(v[0]), atol=1e-14)  # one vector for all
+    # broadcast over leading axes: (n, 1, 4) attitudes against (1, m, 3) directions
+    grid = quat.rotate_inverse_many(q[:20, None, :], v[None, :30, :])
+    assert grid.shape == (20, 30, 3)
+    np.testing.assert_allclose(grid[3, 7], r[3].inv().apply(v[7]), atol=1e-14)
+    psi, phi, theta = quat.euler312_from_quaternion(q)
+    want = r.as_euler("ZXY")
+    np.testing.assert_allclose(quat.wrap_angle(psi - want[:, 0]), 0.0, atol=1e-12)
+    np.testing.assert_allclose(phi, want[:, 1], atol=1e-12)
+    np.testing.assert_allclose(quat.wrap_angle(theta - want[:, 2]), 0.0, atol=1e-12)
