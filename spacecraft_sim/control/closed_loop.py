@@ -1,8 +1,9 @@
 """Closed-loop harness (ROS-free): rigid body + environment + sensors + magnetic actuator + controller.
 
 A plain, deterministic loop (seeded ``numpy`` generators, fixed-step RK4) for the spinner magnetic
-control scenario (seed 002, second paper; ``scenarios/spinner_magnetic_control.yaml``).  The ROS
-graph will run the same pieces as nodes; this loop is the reference it must reproduce.
+control scenario (seed 002, second paper; ``scenarios/spinner_magnetic_control.yaml``): the same
+controller, sensor models and plant step the graph's nodes and :func:`spacecraft_sim.simulate.simulate`
+run, in a loop of its own for the controller's studies.
 
 Per control step ``k`` (``t_k = k * step``):
 
@@ -34,6 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import quaternion as quat
+from ..analysis.control import dipole_energy, settling_time
 from ..constants import MU_EARTH
 from ..environment import EnvironmentBatches, EnvironmentConfig, EnvironmentModel
 from ..initial import spinner_initial_state
@@ -114,19 +116,16 @@ class ClosedLoopResult:
 
     def settling_time(self, angle_tol: float = math.radians(1.0), spin_tol: float = 0.01) -> float:
         """First time after which the angle stays below ``angle_tol`` and the relative spin error
-        below ``spin_tol`` to the end of the run (inf if never)."""
+        below ``spin_tol`` to the end of the run (inf if never):
+        :func:`spacecraft_sim.analysis.control.settling_time`."""
         ok = (self.angle < angle_tol) & (np.abs(self.spin_rate / self.nominal_spin_rate - 1.0) < spin_tol)
-        if not ok[-1]:
-            return math.inf
-        bad = np.nonzero(~ok)[0]
-        return float(self.t[0] if bad.size == 0 else self.t[min(bad[-1] + 1, ok.size - 1)])
+        return settling_time(self.t, ok)
 
     def energy_until(self, t_end: float, squared: bool = True) -> float:
-        """Dipole energy accumulated over ``[0, t_end)``."""
-        dt = np.diff(self.t, append=self.t[-1] + (self.t[1] - self.t[0]))
-        mag = np.linalg.norm(self.dipole, axis=1)
-        sel = self.t < t_end
-        return float(np.sum((mag**2 if squared else mag)[sel] * dt[sel]))
+        """Dipole energy accumulated over ``[0, t_end)``
+        (:func:`spacecraft_sim.analysis.control.dipole_energy`; the loop holds its last sample for a
+        whole step)."""
+        return dipole_energy(self.t, self.dipole, t_end, self.t[-1] + (self.t[1] - self.t[0]), squared)
 
 
 def reference_field_fn(config: ClosedLoopConfig, model: str | None = None):
@@ -265,7 +264,7 @@ def run_closed_loop(
         gg = gravity_gradient_torque(mu, quat.rotate_inverse(q, r), inertia) if config.gravity_gradient else np.zeros(3)
         plant.advance(gg, HeldDipole(m, np.asarray(b_eci)))
 
-    mag_m = np.linalg.norm(dip, axis=1)
+    run_end = n * step  # the last sample's dipole is held over [t_{n-1}, t_n) too
     return ClosedLoopResult(
         t=out_t,
         angle=angle,
@@ -276,8 +275,8 @@ def run_closed_loop(
         roll_true=roll_true,
         yaw_true=yaw_true,
         yaw_estimate=yaw_est,
-        energy_sq=float(np.sum(mag_m**2) * step),
-        energy_abs=float(np.sum(mag_m) * step),
+        energy_sq=dipole_energy(out_t, dip, run_end=run_end),
+        energy_abs=dipole_energy(out_t, dip, run_end=run_end, squared=False),
         nominal_spin_rate=config.nominal_spin_rate,
         wall_time=_time.perf_counter() - wall0,
     )
