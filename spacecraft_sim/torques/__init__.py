@@ -20,7 +20,7 @@ import numpy as np
 from .. import quaternion as quat
 from .eddy_current import eddy_sphere_torque, eddy_three_coefficient_torque
 from .gravity_gradient import gravity_gradient_torque
-from .residual_magnetic import residual_magnetic_torque
+from .residual_magnetic import residual_magnetic_torque, residual_moment
 
 ENV_FIELDS = ("r", "v", "b_eci", "sun_direction", "solar_pressure", "air_velocity", "dynamic_pressure")
 
@@ -58,17 +58,16 @@ def _row(values: Any, i: int) -> Any:
 
 def _residual_magnetic(p: dict[str, Any]) -> TorqueSource:
     moment = np.asarray(p["moment"], dtype=float)
-    dark = moment + np.asarray(p.get("dark_change", (0.0, 0.0, 0.0)), dtype=float)
+    delta = np.asarray(p.get("dark_change", (0.0, 0.0, 0.0)), dtype=float)
 
     def torque(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
-        b_body = quat.rotate_inverse(q, env.b_eci)
-        # Sunlit when the solar pressure is positive: the moment is the sunlit one, else + dark_change.
-        return residual_magnetic_torque(moment if env.solar_pressure > 0.0 else dark, b_body)
+        # Sunlit when the solar pressure is positive, else + dark_change (residual_moment says why).
+        return residual_magnetic_torque(residual_moment(moment, delta, env.solar_pressure),
+                                        quat.rotate_inverse(q, env.b_eci))
 
     def batch(q: np.ndarray, omega: np.ndarray, env: Any) -> np.ndarray:
-        b_body = quat.rotate_inverse_many(q, env.b_eci)
-        m = np.where((np.asarray(env.solar_pressure) > 0.0)[:, None], moment, dark)
-        return residual_magnetic_torque(m, b_body)
+        return residual_magnetic_torque(residual_moment(moment, delta, env.solar_pressure),
+                                        quat.rotate_inverse_many(q, env.b_eci))
 
     return TorqueSource("residual_magnetic", ("b_eci", "solar_pressure"), torque, batch)
 

@@ -3,7 +3,7 @@
 Pure functions of their arguments; no state.  The actuator's **latency** is a number of control
 steps and is the caller's business (a FIFO of commands, see
 :class:`spacecraft_sim.control.closed_loop` and :func:`command_queue`).  The convention, used by the
-closed-loop harness and to be used by the ROS controller/actuator nodes:
+closed-loop harness, the plain loop and the ROS controller/actuator nodes:
 
     a dipole command computed from measurements stamped ``t_k`` is applied, held constant in the
     body frame, over ``[t_{k+1+latency}, t_{k+2+latency})`` (control steps ``t_k = k dt``).
@@ -27,14 +27,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .residual_magnetic import residual_magnetic_torque
+
 Array = NDArray[np.float64]
 
 __all__ = ["MagneticActuator", "command_queue", "magnetic_torque"]
 
 
-def magnetic_torque(m_body: ArrayLike, b_body: ArrayLike) -> Array:
-    """``T = m x B`` (N m) of a dipole ``m`` (A m^2) in the field ``B`` (T), both body frame."""
-    return np.cross(np.asarray(m_body, dtype=float), np.asarray(b_body, dtype=float))
+magnetic_torque = residual_magnetic_torque
+"""``T = m x B`` (N m) of a dipole ``m`` (A m^2) in the field ``B`` (T), both body frame: the one
+formula, :func:`spacecraft_sim.torques.residual_magnetic.residual_magnetic_torque`, under the
+actuator's name."""
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,9 @@ TABLE1_DARK_FRACTION = 0.05
 
 
 def residual_magnetic_torque(moment_body: ArrayLike, b_body: ArrayLike) -> Array:
-    """``T = M x B`` (seed 000, Eq. (1)).
+    """``T = M x B`` (seed 000, Eq. (1)): the torque of any magnetic dipole in a field, the project's
+    one home of it (the torquers' :func:`spacecraft_sim.torques.magnetic_actuator.magnetic_torque`
+    is this function).
 
     Args:
         moment_body: residual magnetic moment ``M``, A m^2, body axes, shape ``(..., 3)``.
@@ -34,38 +36,40 @@ def residual_magnetic_torque(moment_body: ArrayLike, b_body: ArrayLike) -> Array
     return np.cross(m, b)
 
 
-def residual_moment(
-    moment_sunlit: ArrayLike, delta_dark: ArrayLike, illuminated_fraction: ArrayLike
-) -> Array:
-    """Residual moment blended between sunlight and Earth shadow (seed 000, Table 1).
+def residual_moment(moment_sunlit: ArrayLike, delta_dark: ArrayLike, solar_pressure: ArrayLike) -> Array:
+    """The residual moment in sunlight or in the dark (seed 000, Table 1): a binary switch.
 
-    Table 1 gives a moment that differs between sunlight and dark conditions by ``Delta M``
-    (``Delta M_x = 5 %`` of ``M_x``).  This function takes the moment in full sunlight as the
-    reference and adds the dark-condition change in proportion to the *unlit* fraction::
+    ``moment_sunlit`` where the solar pressure is positive (any part of the Sun's disc seen), else
+    ``moment_sunlit + delta_dark`` (``solar_pressure`` zero, or NaN)::
 
-        M = moment_sunlit + (1 - f) * delta_dark,      f = illuminated_fraction in [0, 1]
+        M = moment_sunlit            if solar_pressure > 0
+        M = moment_sunlit + delta_dark  otherwise (umbra)
 
-    so ``f = 1`` (full sun) gives ``moment_sunlit``, ``f = 0`` (umbra) gives
-    ``moment_sunlit + delta_dark``, and in the penumbra the moment varies linearly with the
-    fraction of the solar disc seen (the power-usage change that causes ``Delta M`` is taken to
-    scale with the solar-array output, which is proportional to that fraction).  The paper does
-    not say how the change happens across the penumbra, nor its sign; the sign is carried by
-    ``delta_dark`` (see :func:`table1_dark_delta`).
+    Why a switch and not a blend across the penumbra: Table 1 states only "``Delta M_x`` due to
+    differences in sunlight and dark conditions = 5 % of ``M_x``" -- two conditions and one change,
+    with the text blaming "changes in spacecraft control modes and power usage".  It gives no law
+    for the transition, and a blend linear in the illuminated fraction would be an assumption of
+    ours (that the change follows the solar-array output) with no evidence for it.  The switch
+    needs only the ``/env/solar_pressure`` every torque node already reads (the illuminated fraction
+    is on no topic); with the cylindrical shadow it is exact either way, and with the conical one
+    the two differ only over the ~10 s penumbra crossings of a 500 km orbit, by at most
+    ``|delta_dark x B|`` (0.0035 A m^2 x 3e-5 T ~ 1e-7 N m for ARRS).  The paper's own runs have no
+    eclipse (``scenarios/arrs.yaml``: ``shadow: none``), so none of its numbers can tell the two apart.
+    The sign of the change is not given either: it is carried by ``delta_dark``
+    (:func:`table1_dark_delta`).
 
     Args:
-        moment_sunlit: moment in full sunlight, A m^2, shape ``(..., 3)``.
-        delta_dark: ``M_dark - M_sunlit``, A m^2, shape ``(..., 3)``.
-        illuminated_fraction: fraction of the solar disc visible, in [0, 1], shape ``(...)``.
+        moment_sunlit: moment in sunlight, A m^2, shape ``(3,)`` or ``(..., 3)``.
+        delta_dark: ``M_dark - M_sunlit``, A m^2, shape ``(3,)`` or ``(..., 3)``.
+        solar_pressure: the solar radiation pressure (Pa, shadow included), shape ``()`` or ``(...)``.
 
-    Raises:
-        ValueError: if a fraction lies outside [0, 1] (or is NaN).
+    Returns:
+        The moment, A m^2, shape ``solar_pressure.shape + (3,)``.
     """
     m = np.asarray(moment_sunlit, dtype=float)
-    dm = np.asarray(delta_dark, dtype=float)
-    f = np.asarray(illuminated_fraction, dtype=float)
-    if not np.all((f >= 0.0) & (f <= 1.0)):
-        raise ValueError(f"illuminated_fraction must lie in [0, 1], got {f!r}")
-    return m + (1.0 - f)[..., np.newaxis] * dm
+    dark = m + np.asarray(delta_dark, dtype=float)
+    lit = np.asarray(solar_pressure, dtype=float) > 0.0
+    return np.where(lit[..., np.newaxis], m, dark)
 
 
 def table1_dark_delta(moment_sunlit: ArrayLike, fraction: float = TABLE1_DARK_FRACTION) -> Array:
