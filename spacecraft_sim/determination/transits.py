@@ -101,7 +101,7 @@ def simulate_transits(scenario: Scenario, truth: Trajectory, config: MapperConfi
     sun_pos = env.r + AU * env.sun_direction
     rows: list[tuple[Observation, int]] = []
     for i in range(len(t) - 1):
-        for s in stars.measure(t[i], q[i], t[i + 1], q[i + 1], env.r[i + 1], sun_pos[i + 1]):
+        for s in stars.measure(t[i], q[i], t[i + 1], q[i + 1], sun_pos[i + 1], env.r[i + 1]):
             rows.append((Observation(s.time, STAR, s.slit_id, s.magnitude), s.star_id))
         for s in sun.measure(t[i], q[i], t[i + 1], q[i + 1], sun_pos[i + 1], env.r[i + 1]):
             rows.append((Observation(s.time, SUN, s.slit_id), 0))

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import quaternion as quat
 from ..constants import AU
 from .star_mapper import StarMapper
 from .sun_sensor import SunMapper
@@ -40,14 +41,6 @@ points differ from the samples by ~1e-16)."""
 
 SUN_MAGNITUDE = -26.74
 """V magnitude reported for the Sun (the mapper rows' ``magnitude``)."""
-
-
-def _rotate_inverse(q: Array, v: Array) -> Array:
-    """``C(q)^T v`` broadcast over ``q`` (..., 4) and ``v`` (..., 3) (body components of eci ``v``)."""
-    w, x, y, z = q[..., 0:1], -q[..., 1:2], -q[..., 2:3], -q[..., 3:4]
-    r = np.concatenate((x, y, z), axis=-1)
-    c = np.cross(r, v)
-    return v + 2.0 * (w * c + np.cross(r, c))
 
 
 def crossing_intervals(q: Array, directions: Array, slits: tuple, max_angle: float,
@@ -65,10 +58,10 @@ def crossing_intervals(q: Array, directions: Array, slits: tuple, max_angle: flo
     dots = np.abs(np.einsum("ij,ij->i", q[:-1], q[1:]))
     turn = 2.0 * np.arccos(np.minimum(1.0, dots))  # (n,)
     if per_interval:
-        ub0 = _rotate_inverse(q[:-1], directions)[:, None, :]
-        ub1 = _rotate_inverse(q[1:], directions)[:, None, :]
+        ub0 = quat.rotate_inverse_many(q[:-1], directions)[:, None, :]
+        ub1 = quat.rotate_inverse_many(q[1:], directions)[:, None, :]
     else:
-        ub = _rotate_inverse(q[:, None, :], directions[None, :, :])  # (n + 1, N, 3)
+        ub = quat.rotate_inverse_many(q[:, None, :], directions[None, :, :])  # (n + 1, N, 3)
         ub0, ub1 = ub[:-1], ub[1:]
     flagged = turn > 0.5 * max_angle  # measure() splits such an interval: leave it to measure()
     for slit in slits:
@@ -94,7 +87,7 @@ def mapper_steps(sensor: StarMapper | SunMapper, t: Array, q: Array, r: Array,
     if isinstance(sensor, StarMapper):
         for i in crossing_intervals(q, sensor.catalogue.unit_vectors, sensor.actual_slits,
                                     sensor.max_substep_angle):
-            for h in sensor.measure(t[i], q[i], t[i + 1], q[i + 1], r[i + 1], sun_pos[i + 1]):
+            for h in sensor.measure(t[i], q[i], t[i + 1], q[i + 1], sun_pos[i + 1], r[i + 1]):
                 rows.append((float(h.time), int(h.slit_id), int(h.star_id), float(h.magnitude)))
     else:
         line = sun_pos[1:] - r[1:]

@@ -128,7 +128,7 @@ def build_sensor(name: str, params: dict[str, Any], seed: int, step_s: float) ->
         def read(t, q, omega, env, prev):  # type: ignore[no-untyped-def]
             if prev is None:
                 return Reading()
-            hits = st.measure(prev[0], prev[1], t, q, env.r, _sun_position(env))
+            hits = st.measure(prev[0], prev[1], t, q, _sun_position(env), env.r)
             return Reading(transits=tuple((float(h.time), int(h.slit_id), int(h.star_id), float(h.magnitude))
                                           for h in hits))
 

@@ -11,7 +11,8 @@ magnitude, slit id.  Transit times are found between two successive attitude sam
 Star directions are the catalogue's J2000 unit vectors used directly as eci directions: no proper
 motion after J2000, no aberration, no parallax.  Optional exclusions: a star behind the Earth's
 disk (plus ``earth_margin``) when ``r_eci`` is given, and a star within ``sun_exclusion_angle`` of
-the Sun when ``sun_eci`` is given.
+the Sun when ``sun_eci`` is given.  The argument order is the sun mapper's and the sun sensor's:
+``(t0, q0, t1, q1, sun_eci, r_eci)`` (the Sun's position, then the craft's, both eci, m).
 """
 
 from __future__ import annotations
@@ -173,7 +174,7 @@ class StarMapper:
         self.max_substep_angle = positive(max_substep_angle, "max_substep_angle")
         self.xtol = positive(xtol, "xtol")
 
-    def _visible_mask(self, r_eci: ArrayLike | None, sun_eci: ArrayLike | None) -> NDArray[np.bool_]:
+    def _visible_mask(self, sun_eci: ArrayLike | None, r_eci: ArrayLike | None) -> NDArray[np.bool_]:
         u = self.catalogue.unit_vectors
         keep = np.ones(self.catalogue.size, dtype=bool)
         if r_eci is not None:
@@ -186,8 +187,8 @@ class StarMapper:
             keep &= u @ unit(sun, "sun direction") < math.cos(self.sun_exclusion_angle)
         return keep
 
-    def _transits(self, slits, t0, q0, t1, q1, r_eci, sun_eci) -> list[Transit]:
-        idx = np.flatnonzero(self._visible_mask(r_eci, sun_eci))
+    def _transits(self, slits, t0, q0, t1, q1, sun_eci, r_eci) -> list[Transit]:
+        idx = np.flatnonzero(self._visible_mask(sun_eci, r_eci))
         found = find_transits(
             t0,
             q0,
@@ -210,11 +211,11 @@ class StarMapper:
         q0: ArrayLike,
         t1: float,
         q1: ArrayLike,
-        r_eci: ArrayLike | None = None,
         sun_eci: ArrayLike | None = None,
+        r_eci: ArrayLike | None = None,
     ) -> list[Transit]:
         """Exact transits in ``[t0, t1)`` through the nominal slits, sorted by time."""
-        return self._transits(self.slits, t0, q0, t1, q1, r_eci, sun_eci)
+        return self._transits(self.slits, t0, q0, t1, q1, sun_eci, r_eci)
 
     def measure(
         self,
@@ -222,8 +223,8 @@ class StarMapper:
         q0: ArrayLike,
         t1: float,
         q1: ArrayLike,
-        r_eci: ArrayLike | None = None,
         sun_eci: ArrayLike | None = None,
+        r_eci: ArrayLike | None = None,
     ) -> list[Transit]:
         """Transits through the misaligned slits, with timing bias and noise and magnitude noise.
 
@@ -231,7 +232,7 @@ class StarMapper:
         is sorted by reported time.
         """
         out = []
-        for tr in self._transits(self.actual_slits, t0, q0, t1, q1, r_eci, sun_eci):
+        for tr in self._transits(self.actual_slits, t0, q0, t1, q1, sun_eci, r_eci):
             dt_noise, mag_noise = self.rng.standard_normal(2)
             out.append(
                 Transit(

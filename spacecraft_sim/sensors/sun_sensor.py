@@ -112,7 +112,7 @@ class SunSensor:
         self.boresight = unit(boresight, "boresight")
         self.fov_half_angle = positive(fov_half_angle, "fov_half_angle")
 
-    def _visible(self, u_body: Array, r_eci: ArrayLike | None, sun_eci: ArrayLike) -> bool:
+    def _visible(self, u_body: Array, sun_eci: ArrayLike, r_eci: ArrayLike | None) -> bool:
         if r_eci is not None and in_earth_shadow(r_eci, sun_eci):
             return False
         if self.fov_half_angle >= math.pi:
@@ -122,7 +122,7 @@ class SunSensor:
     def ideal(self, q: ArrayLike, sun_eci: ArrayLike, r_eci: ArrayLike | None = None) -> SunReading:
         """Exact Sun direction in body axes (``dcm(q).T @ u``), invalid in eclipse or out of view."""
         u = quat.dcm(quat4(q)).T @ sun_line(sun_eci, r_eci)
-        if not self._visible(u, r_eci, sun_eci):
+        if not self._visible(u, sun_eci, r_eci):
             return SunReading(np.zeros(3), False)
         return SunReading(u, True)
 
@@ -132,7 +132,7 @@ class SunSensor:
         u_true = quat.dcm(quat4(q)).T @ sun_line(sun_eci, r_eci)
         # Read in the actual (misaligned) sensor axes, reported as if they were the nominal ones.
         u = self._m.T @ u_true
-        if not self._visible(u, r_eci, sun_eci):
+        if not self._visible(u, sun_eci, r_eci):
             return SunReading(np.zeros(3), False)
         return SunReading(perturb_unit_vector(u, self.noise_std, noise), True)
 

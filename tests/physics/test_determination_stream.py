@@ -63,7 +63,7 @@ def test_step_transits_equal_measure_on_every_interval(spin, mapper):
     for i in range(len(t) - 1):
         if mapper == "star":
             want += [(h.time, h.slit_id, h.star_id, h.magnitude)
-                     for h in b.measure(t[i], q[i], t[i + 1], q[i + 1], r[i + 1], sun_pos[i + 1])]
+                     for h in b.measure(t[i], q[i], t[i + 1], q[i + 1], sun_pos[i + 1], r[i + 1])]
         else:
             want += [(h.time, h.slit_id, 0, -26.74) for h in b.measure(t[i], q[i], t[i + 1], q[i + 1], sun_pos[i + 1], r[i + 1])]
     want.sort(key=lambda row: row[0])

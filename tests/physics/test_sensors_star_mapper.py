@@ -204,7 +204,7 @@ def test_earth_occultation_and_sun_exclusion():
     blocked = []
     for ta, tb in itertools.pairwise(times):
         blocked += mapper.ideal(
-            ta, spin_attitude(Q0, w, ta), tb, spin_attitude(Q0, w, tb), r_eci=r, sun_eci=sun
+            ta, spin_attitude(Q0, w, ta), tb, spin_attitude(Q0, w, tb), sun, r  # the sun mapper's order
         )
     ids = {t.star_id for t in blocked}
     assert all_tr[0].star_id not in ids and all_tr[-1].star_id not in ids
