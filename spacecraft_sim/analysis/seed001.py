@@ -49,11 +49,6 @@ class MagnetReport:
     hold_note_field: float  # M x 0.7 G, N m/rad (the note's 23 kg-m/rad)
     hold_max: float  # M max|B| along the run, N m/rad
 
-    @property
-    def small_angle(self) -> bool:
-        """Below 10 deg the pendulum factor is under 0.2 %: the small-angle frequency applies."""
-        return self.psi0 < 10.0 * DEG
-
 
 def magnet_report(t: Array, x: Array, b_eci: Array, moment: float, inertia: Array, psi0: float) -> MagnetReport:
     """Figures from states ``x`` (N, 7) and fields ``b_eci`` (N, 3) at times ``t``.

@@ -70,10 +70,6 @@ class Parameter:
     mode: str = "set"
     weights: tuple[float, ...] | None = None
 
-    @property
-    def numeric(self) -> bool:
-        return all(isinstance(v, (int, float)) for v in self.values)
-
     def draw(self, rng: np.random.Generator) -> Any:
         """One value, in :attr:`unit` (a float, an int for ``integers``, or a choice's option)."""
         v = self.values

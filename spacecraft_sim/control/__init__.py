@@ -5,7 +5,7 @@
   pointing, spin-speed control, nutation damping, three modes) and :class:`SimpleMagneticController`.
 * :mod:`.acquisition` -- large angles: a linear filter of the spin axis valid at any attitude, the
   precession law and the hand-over to the paper's filter.
-* :mod:`.closed_loop` -- the deterministic plain-loop harness and the draft scenario reader.
+* :mod:`.closed_loop` -- the deterministic plain-loop harness and its scenario reader.
 * :mod:`.robustness` -- the robustness table (``python -m spacecraft_sim.control.robustness``).
 
 Derivation: ``docs/magnetic_controller.md``.

@@ -292,11 +292,6 @@ class SpinAxisKalmanFilter:
     def yaw(self) -> float:
         return yaw_from_gnomonic(self.x[0], self.x[1])
 
-    @property
-    def pointing_error(self) -> float:
-        """Estimated angle (rad) between the spin axis and the orbit normal."""
-        return math.atan(math.hypot(self.x[0], self.x[1]))
-
     def spin_axis_orbit(self) -> Array:
         """Estimated spin axis, orbit-frame components."""
         return unit_from_gnomonic(self.x[0], self.x[1])

@@ -1,6 +1,6 @@
 """Closed loop: the paper's magnetic controller (EKF + minimum-energy pointing) against the simple one.
 
-Suite case (shortened, < 60 s wall): the draft scenario ``scenarios/spinner_magnetic_control.yaml``
+Suite case (shortened, < 60 s wall): the scenario ``scenarios/spinner_magnetic_control.yaml``
 with three times the dipole (30 A m^2 per axis) and a 1 s control step over 12000 s (1.7 orbits).
 ``SCSIM_FULL=1`` runs the scenario as written (10 A m^2, 0.5 s step, 5 orbits; ~1 min per
 controller).  The numbers of both controllers are printed (``pytest -s``).
