@@ -204,6 +204,6 @@ def quaternion_from_euler312(psi: float, phi: float, theta: float) -> Array:
     return from_dcm(body_from_inertial_312(psi, phi, theta).T)
 
 
-def wrap_angle(a: ArrayLike) -> ArrayLike:
-    """Angle(s) wrapped into (-pi, pi]."""
+def wrap_angle(a: ArrayLike) -> Any:
+    """Angle(s) wrapped into (-pi, pi]: an array for an array, a numpy float for a number."""
     return -((np.pi - np.asarray(a)) % (2.0 * np.pi) - np.pi)
