@@ -41,7 +41,7 @@ from ..scenario import Scenario
 from ..simulate import environment_model
 from ..torques import build_source, source_params
 from ..torques.eddy_current import eddy_sphere_torque
-from ..torques.residual_magnetic import residual_magnetic_torque
+from ..torques.residual_magnetic import residual_magnetic_torque, sunlit
 from .. import quaternion as quat
 from ..window import EnvRows, env_rows, rk4_window, stage_grid
 
@@ -215,7 +215,7 @@ class VehicleModel:
             if "residual_moment" in self.estimate:
                 for k in range(3):
                     unit[:, :, col + k] = residual_magnetic_torque(np.eye(3)[k], b)
-                dark = np.asarray(env.solar_pressure) <= 0.0
+                dark = ~sunlit(env.solar_pressure)  # Table 1's switch (residual_moment)
                 if dark.any() and np.any(self.dark_change):
                     other[dark] += residual_magnetic_torque(self.dark_change, b[dark])
         return other, unit

@@ -36,6 +36,12 @@ def residual_magnetic_torque(moment_body: ArrayLike, b_body: ArrayLike) -> Array
     return np.cross(m, b)
 
 
+def sunlit(solar_pressure: ArrayLike) -> NDArray[np.bool_]:
+    """Where seed 000's Table 1 moment is the sunlight one: a positive solar pressure (any part of
+    the Sun's disc seen); zero (umbra) or NaN is dark.  :func:`residual_moment` says why a switch."""
+    return np.asarray(solar_pressure, dtype=float) > 0.0
+
+
 def residual_moment(moment_sunlit: ArrayLike, delta_dark: ArrayLike, solar_pressure: ArrayLike) -> Array:
     """The residual moment in sunlight or in the dark (seed 000, Table 1): a binary switch.
 
@@ -68,8 +74,7 @@ def residual_moment(moment_sunlit: ArrayLike, delta_dark: ArrayLike, solar_press
     """
     m = np.asarray(moment_sunlit, dtype=float)
     dark = m + np.asarray(delta_dark, dtype=float)
-    lit = np.asarray(solar_pressure, dtype=float) > 0.0
-    return np.where(lit[..., np.newaxis], m, dark)
+    return np.where(sunlit(solar_pressure)[..., np.newaxis], m, dark)
 
 
 def table1_dark_delta(moment_sunlit: ArrayLike, fraction: float = TABLE1_DARK_FRACTION) -> Array:
