@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import quaternion as quat
+from .vec3 import cross
 
 Array = NDArray[np.float64]
 TorqueFn = Callable[[float, Array], Array]
@@ -58,12 +59,7 @@ class RigidBody:
         momentum = self.inertia @ omega
         if h_internal is not None:
             momentum = momentum + np.asarray(h_internal, dtype=float)
-        if omega.shape == (3,):  # np.cross costs ~30 us on 3-vectors; the same products, written out
-            w0, w1, w2 = omega
-            h0, h1, h2 = momentum
-            rhs = np.asarray(torque, dtype=float) - np.array([w1 * h2 - w2 * h1, w2 * h0 - w0 * h2, w0 * h1 - w1 * h0])
-        else:
-            rhs = np.asarray(torque, dtype=float) - np.cross(omega, momentum)
+        rhs = np.asarray(torque, dtype=float) - cross(omega, momentum)
         if h_internal_dot is not None:
             rhs = rhs - np.asarray(h_internal_dot, dtype=float)
         return self._inverse @ rhs  # type: ignore[attr-defined]

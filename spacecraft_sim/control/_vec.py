@@ -1,12 +1,7 @@
-"""Small fast helpers for (3,) vectors (``np.cross`` costs ~30 us per call on 3-vectors)."""
+"""The controllers' cross product: :func:`spacecraft_sim.vec3.cross` (fast on (3,) vectors)."""
 
 from __future__ import annotations
 
-import numpy as np
+from ..vec3 import cross
 
-
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` for two (3,) float arrays (same result as ``np.cross``)."""
-    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
-    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+__all__ = ["cross"]

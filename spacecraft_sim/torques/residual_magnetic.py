@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..vec3 import cross
+
 Array = NDArray[np.float64]
 
 TABLE1_DARK_FRACTION = 0.05
@@ -31,9 +33,7 @@ def residual_magnetic_torque(moment_body: ArrayLike, b_body: ArrayLike) -> Array
     Returns:
         Torque, N m, body axes, shape ``(..., 3)``.
     """
-    m = np.asarray(moment_body, dtype=float)
-    b = np.asarray(b_body, dtype=float)
-    return np.cross(m, b)
+    return cross(moment_body, b_body)
 
 
 def sunlit(solar_pressure: ArrayLike) -> NDArray[np.bool_]:
