@@ -103,6 +103,18 @@ class Epoch:
         return self.iso()
 
 
+def parse_iso(text: str) -> _dt.datetime:
+    """An ISO-8601 time (``"2026-03-20T03:00:00Z"``, ``"...+01:00"``; without a zone: UTC) as an aware
+    ``datetime`` in the zone it was written in (not converted: near the calendar's ends the
+    conversion overflows, so a caller checks the year first); ``ValueError`` if it is not one.
+    The one reading of an epoch text: the scenario validator, the run, a campaign's epoch offsets."""
+    iso = text.strip()
+    if iso.endswith(("Z", "z")):
+        iso = iso[:-1] + "+00:00"
+    value = _dt.datetime.fromisoformat(iso)
+    return value if value.tzinfo is not None else value.replace(tzinfo=_dt.UTC)
+
+
 def parse_epoch(value: Epoch | str | _dt.datetime | _dt.date) -> Epoch:
     """Epoch from an ISO-8601 UTC string (``"2026-03-20T03:00:00Z"``), a ``datetime`` or a date.
 
@@ -112,10 +124,7 @@ def parse_epoch(value: Epoch | str | _dt.datetime | _dt.date) -> Epoch:
     if isinstance(value, Epoch):
         return value
     if isinstance(value, str):
-        text = value.strip()
-        if text.endswith(("Z", "z")):
-            text = text[:-1] + "+00:00"
-        value = _dt.datetime.fromisoformat(text)
+        value = parse_iso(value)
     if isinstance(value, _dt.datetime):
         if value.tzinfo is not None:
             value = value.astimezone(_dt.UTC).replace(tzinfo=None)

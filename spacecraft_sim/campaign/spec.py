@@ -43,6 +43,7 @@ import numpy as np
 from .. import yamlsafe
 from ..scenario import Scenario, from_dict
 from ..schema import ScenarioError
+from ..timescales import parse_iso
 from ..units import UnitError, quantity, show
 
 MODES = ("set", "add", "scale")
@@ -271,7 +272,7 @@ def _epoch(base: Any, p: Parameter, value: Any, where: str) -> str:
         seconds = float(quantity(f"{float(value)!r} {p.unit}").to("s").magnitude)
     except Exception:
         raise CampaignError(where, f"epoch offsets need a time unit, not {p.unit or 'none'}") from None
-    start = dt.datetime.fromisoformat(base.strip().replace("Z", "+00:00"))
+    start = parse_iso(base)
     return (start + dt.timedelta(seconds=seconds)).isoformat().replace("+00:00", "Z")
 
 
