@@ -5,144 +5,173 @@ Read by :func:`spacecraft_sim.scenario.from_dict` when the top level says ``kind
 numbers are written in the paper's units (slug ft^2, ft lb s, ft lb/oersted, ft^3, nmi, 1e-5 ft lb)
 and converted **once** here (``spacecraft_sim.units``; ``oersted``/``Oe`` read as gauss, as
 :mod:`spacecraft_sim.agena.parameters` does).  One error per bad field, naming it
-(``spacecraft_sim.schema``).  See ``scenarios/agena_typical_300nmi.yaml`` for a commented example;
+(``spacecraft_sim.schema``: a typed tree, :class:`AgenaModel`).  See ``scenarios/agena_typical_300nmi.yaml`` for a commented example;
 the graph: ``nodes/graph_agena.py``, the contract: ``msgs_doc/topics/agena.md``.
 """
-
-from __future__ import annotations
 
 import math
 import re
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
+from pydantic import Field
 
 from .agena.parameters import CMG, Craft, OrbitSpec, SolarSeries
 from .constants import MU_EARTH, R_EARTH
-from .schema import Arr, Choice, Flag, Int, Q, ScenarioError, Section, Text, default, optional, required
+from .schema import CHOICE, FLAG, TEXT, Arr, Int, Items, Q, ScenarioError, Section, validate
 
-ANGLE = dict(unit="rad", display="deg")
 SOURCES = ("aerodynamic", "solar_series", "residual_magnetic")
 """The environment torque sources of this graph, each a node ``torque_<source>`` on ``/torque/<source>``."""
 SENSORS = ("horizon", "gimbals", "sun_yaw")
 CONTROLLERS = ("compensation", "none", "external")
 _OERSTED = re.compile(r"\b(oersted|Oe)\b")
 
-
-@dataclass(frozen=True)
-class Moment(Arr):
-    """An array of magnetic moments; the paper's ft-lb/oersted is read with oersted as gauss (vacuum)."""
-
-    def parse(self, path: str, value: object) -> np.ndarray:
-        if isinstance(value, dict) and isinstance(value.get("unit"), str):
-            value = {**value, "unit": _OERSTED.sub("gauss", value["unit"])}
-        return super().parse(path, value)
+TWO_PI = 2 * math.pi
+Angle = Annotated[float, Q("angle", lo=-TWO_PI, hi=TWO_PI, display="deg")]
+Text = Annotated[str, TEXT]
+Flag = Annotated[bool, FLAG]
+Inertia3 = Annotated[np.ndarray, Arr("kg*m**2", (3,), limit=1e7)]
+NmVec = Annotated[np.ndarray, Arr("N*m", (3,))]
 
 
-@dataclass(frozen=True)
-class Items:
-    """A list of sections (the CMGs), ``lo`` to ``hi`` entries."""
-
-    section: Section
-    lo: int = 1
-    hi: int = 8
-
-    def parse(self, path: str, value: object) -> list[dict[str, Any]]:
-        if not isinstance(value, list) or not self.lo <= len(value) <= self.hi:
-            raise ScenarioError(path, f"expected a list of {self.lo} to {self.hi} entries")
-        return [self.section.parse(f"{path}[{i}]", v) for i, v in enumerate(value)]
+def _zeros3() -> np.ndarray:
+    return np.zeros(3)
 
 
-SERIES_AXIS = Section({
-    "constant": default(Q("N*m"), 0.0),
-    "cos": default(Arr("N*m", (3,)), [0.0, 0.0, 0.0]),
-    "sin": default(Arr("N*m", (3,)), [0.0, 0.0, 0.0]),
-}, doc="c0 + sum_n (cos_n cos(n w0 t) + sin_n sin(n w0 t)), n = 1..3, t from the ascending node")
+def _oersted_as_gauss(unit: str) -> str:
+    """The paper's ft-lb/oersted: oersted read as gauss (vacuum)."""
+    return _OERSTED.sub("gauss", unit)
 
 
-def _sensor(noise: float, interval: float) -> Section:
-    return Section({
-        "noise_std": default(Q(lo=0.0, hi=math.radians(10.0), **ANGLE), noise),
-        "interval": default(Q("s", lo=0.0, lo_open=True, hi=86400.0), interval),
-    })
+class SeriesAxis(Section):
+    """c0 + sum_n (cos_n cos(n w0 t) + sin_n sin(n w0 t)), n = 1..3, t from the ascending node."""
+
+    constant: Annotated[float, Q("N*m")] = 0.0
+    cos: NmVec = Field(default_factory=_zeros3)
+    sin: NmVec = Field(default_factory=_zeros3)
 
 
-AGENA_TOP = Section({
-    "kind": required(Choice(("agena",))),
-    "name": required(Text()),
-    "description": default(Text(), ""),
-    "epoch": default(Text(), "2026-03-20T00:00:00Z"),
+class AgenaSensor(Section):
+    noise_std: Annotated[float, Q("angle", lo=0.0, hi=math.radians(10.0), display="deg")] = math.radians(0.05)
+    interval: Annotated[float, Q("s", lo=0.0, lo_open=True, hi=86400.0)] = 30.0
+
+
+class SunYaw(AgenaSensor):
+    interval: Annotated[float, Q("s", lo=0.0, lo_open=True, hi=86400.0)] = 300.0
+
+
+class CraftSpec(Section):
+    inertia: Inertia3
+    # I_xy, I_xz, I_yz = integral(x y dm) ...; the tensor carries their negatives
+    products_of_inertia: Inertia3 = Field(default_factory=_zeros3)
+    magnetic_moment: Annotated[np.ndarray, Arr("A*m**2", (3,), limit=1e4, read_unit=_oersted_as_gauss)] = \
+        Field(default_factory=_zeros3)
+    area_moment: Annotated[np.ndarray, Arr("m**3", (3,), limit=1e4)] = Field(default_factory=_zeros3)
+    drag_coefficient: Annotated[float, Q("", lo=0.0, hi=10.0)] = 2.0
+
+
+class CMGSpec(Section):
+    h: Annotated[float, Q("N*m*s", lo=0.0, lo_open=True, hi=1e4)]
+    beta: Annotated[float, Q("angle", lo=0.0, hi=math.pi / 2, hi_open=True, display="deg")]
+    damping: Annotated[float, Q("N*m*s", lo=0.0, lo_open=True, hi=1e4)]
+    side: Annotated[Literal["CMG1", "CMG2"], CHOICE]
+    spring: Annotated[float, Q("N*m", lo=0.0, hi=1e4)] = 0.0
+    # the torque-generator command; absent: Eq. (13), -omega_0 h sin(beta)
+    tau: Annotated[float, Q("N*m", lo=-10.0, hi=10.0)] | None = None
+    # or a torque-generator drift added to Eq. (13) (Table 3's "torque generator and drift")
+    tau_offset: Annotated[float, Q("N*m", lo=-10.0, hi=10.0)] | None = None
+
+
+class AgenaOrbit(Section):
+    """altitude (mean: a = R_E + altitude) or orbit_rate (a = (mu / w0^2)^(1/3)), not both."""
+
+    altitude: Annotated[float, Q("m", lo=100e3, hi=1000e3, display="km")] | None = None
+    orbit_rate: Annotated[float, Q("rad/s", lo=1e-4, hi=2e-3)] | None = None
+    eccentricity: Annotated[float, Q("", lo=0.0, hi=0.1)] = 0.0
+    inclination: Annotated[float, Q("angle", lo=0.0, hi=math.pi, display="deg")]
+    raan: Angle = 0.0
+    argument_of_perigee: Angle = 0.0
+    true_anomaly: Angle = 0.0
+
+
+class SolarSeriesSpec(Section):
+    x: SeriesAxis = Field(default_factory=SeriesAxis)
+    y: SeriesAxis = Field(default_factory=SeriesAxis)
+    z: SeriesAxis = Field(default_factory=SeriesAxis)
+
+
+class AgenaEnvironment(Section):
+    magnetic_field: Annotated[Literal["igrf", "dipole"], CHOICE] = "igrf"
+    bulge_exponent: Annotated[float, Q("", lo=2.0, hi=6.0)] = 6.0
+
+
+class AgenaTorques(Section):
+    aerodynamic: Flag = True
+    solar_series: Flag = True
+    residual_magnetic: Flag = True
+
+
+class AgenaInitial(Section):
+    """3-2-1 angles from the orbit frame, body rate relative to it; gimbals at null."""
+
+    roll: Annotated[float, Q("angle", lo=-math.pi, hi=math.pi, display="deg")] = 0.0
+    pitch: Annotated[float, Q("angle", lo=-math.pi / 2, hi=math.pi / 2, display="deg")] = 0.0
+    yaw: Annotated[float, Q("angle", lo=-math.pi, hi=math.pi, display="deg")] = 0.0
+    rate: Annotated[np.ndarray, Arr("rad/s", (3,), limit=0.1)] = Field(default_factory=_zeros3)
+
+
+class AgenaSensors(Section):
+    horizon: AgenaSensor = Field(default_factory=AgenaSensor)
+    gimbals: AgenaSensor = Field(default_factory=AgenaSensor)
+    sun_yaw: SunYaw | None = None
+
+
+class AgenaController(Section):
+    """compensation: one orbit of data from data_start (orbits), identify, command; none: zero dipole
+    (the baseline); external: a user's node on /control/dipole and /control/gimbal_torque."""
+
+    type: Annotated[Literal["compensation", "none", "external"], CHOICE]
+    data_start: Annotated[float, Q("", lo=0.0, hi=100.0)] = 8.0  # orbits before the data orbit
+    horizon_orbits: Annotated[int, Int(1, 60)] = 3
+    model_step: Annotated[float, Q("s", lo=0.1, hi=600.0)] = 10.0
+    weights: Annotated[np.ndarray, Arr("", (3,), limit=100.0)] = Field(default_factory=lambda: np.ones(3))
+
+
+class AgenaPlantSpec(Section):
+    torque_hold: Annotated[Literal["linear", "zoh"], CHOICE] = "linear"
+    input_timeout: Annotated[float, Q("s", lo=0.0, lo_open=True)] = 120.0
+
+
+class AgenaRecorder(Section):
+    enabled: Flag = True
+    chunk_size: Annotated[int, Int(4096, 1 << 30)] = 262144
+
+
+class AgenaModel(Section):
+    """An Agena scenario (``kind: agena``)."""
+
+    kind: Annotated[Literal["agena"], CHOICE]
+    name: Text
+    description: Text = ""
+    epoch: Text = "2026-03-20T00:00:00Z"
     # duration: seconds, or orbits (duration wins when both are given: --duration sets it)
-    "duration": optional(Q("s", lo=0.0, lo_open=True, hi=365 * 86400.0)),
-    "orbits": optional(Q(lo=0.0, lo_open=True, hi=1000.0)),
-    "step": required(Q("s", lo=0.01, hi=600.0)),
-    "seed": default(Int(lo=0, hi=2**31 - 1), 0),
-    "craft": required(Section({
-        "inertia": required(Arr("kg*m**2", (3,), limit=1e7)),
-        # I_xy, I_xz, I_yz = integral(x y dm) ...; the tensor carries their negatives
-        "products_of_inertia": default(Arr("kg*m**2", (3,), limit=1e7), [0.0, 0.0, 0.0]),
-        "magnetic_moment": default(Moment("A*m**2", (3,), limit=1e4), [0.0, 0.0, 0.0]),
-        "area_moment": default(Arr("m**3", (3,), limit=1e4), [0.0, 0.0, 0.0]),
-        "drag_coefficient": default(Q(lo=0.0, hi=10.0), 2.0),
-    })),
-    "cmgs": required(Items(Section({
-        "h": required(Q("N*m*s", lo=0.0, lo_open=True, hi=1e4)),
-        "beta": required(Q(lo=0.0, hi=math.pi / 2, hi_open=True, **ANGLE)),
-        "damping": required(Q("N*m*s", lo=0.0, lo_open=True, hi=1e4)),
-        "side": required(Choice(("CMG1", "CMG2"))),
-        "spring": default(Q("N*m", lo=0.0, hi=1e4), 0.0),
-        # the torque-generator command; absent: Eq. (13), -omega_0 h sin(beta)
-        "tau": optional(Q("N*m", lo=-10.0, hi=10.0)),
-        # or a torque-generator drift added to Eq. (13) (Table 3's "torque generator and drift")
-        "tau_offset": optional(Q("N*m", lo=-10.0, hi=10.0)),
-    }), lo=1, hi=8)),
-    "orbit": required(Section({
-        "altitude": optional(Q("m", lo=100e3, hi=1000e3, display="km")),
-        "orbit_rate": optional(Q("rad/s", lo=1e-4, hi=2e-3)),
-        "eccentricity": default(Q(lo=0.0, hi=0.1), 0.0),
-        "inclination": required(Q(lo=0.0, hi=math.pi, **ANGLE)),
-        "raan": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
-        "argument_of_perigee": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
-        "true_anomaly": default(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE), 0.0),
-    }, doc="altitude (mean: a = R_E + altitude) or orbit_rate (a = (mu / w0^2)^(1/3)), not both")),
-    "solar_series": default(Section({
-        "x": default(SERIES_AXIS, {}), "y": default(SERIES_AXIS, {}), "z": default(SERIES_AXIS, {}),
-    }), {}),
-    "environment": default(Section({
-        "magnetic_field": default(Choice(("igrf", "dipole")), "igrf"),
-        "bulge_exponent": default(Q(lo=2.0, hi=6.0), 6.0),
-    }), {}),
-    "torques": default(Section({s: default(Flag(), True) for s in SOURCES}), {}),
-    "initial": default(Section({
-        "roll": default(Q(lo=-math.pi, hi=math.pi, **ANGLE), 0.0),
-        "pitch": default(Q(lo=-math.pi / 2, hi=math.pi / 2, **ANGLE), 0.0),
-        "yaw": default(Q(lo=-math.pi, hi=math.pi, **ANGLE), 0.0),
-        "rate": default(Arr("rad/s", (3,), limit=0.1), [0.0, 0.0, 0.0]),
-    }, doc="3-2-1 angles from the orbit frame, body rate relative to it; gimbals at null"), {}),
-    "sensors": default(Section({
-        "horizon": default(_sensor(math.radians(0.05), 30.0), {}),
-        "gimbals": default(_sensor(math.radians(0.05), 30.0), {}),
-        "sun_yaw": optional(_sensor(math.radians(0.05), 300.0)),
-    }), {}),
-    "controller": required(Section({
-        "type": required(Choice(CONTROLLERS)),
-        "data_start": default(Q(lo=0.0, hi=100.0), 8.0),  # orbits before the data orbit (free librations decay)
-        "horizon_orbits": default(Int(lo=1, hi=60), 3),
-        "model_step": default(Q("s", lo=0.1, hi=600.0), 10.0),
-        "weights": default(Arr("", (3,), limit=100.0), [1.0, 1.0, 1.0]),
-    }, doc="compensation: one orbit of data from data_start (orbits), identify, command; none: zero "
-           "dipole (the baseline); external: a user's node on /control/dipole and /control/gimbal_torque")),
-    "plant": default(Section({
-        "torque_hold": default(Choice(("linear", "zoh")), "linear"),
-        "input_timeout": default(Q("s", lo=0.0, lo_open=True), 120.0),
-    }), {}),
-    "recorder": default(Section({
-        "enabled": default(Flag(), True),
-        "chunk_size": default(Int(lo=4096, hi=1 << 30), 262144),
-    }), {}),
-})
+    duration: Annotated[float, Q("s", lo=0.0, lo_open=True, hi=365 * 86400.0)] | None = None
+    orbits: Annotated[float, Q("", lo=0.0, lo_open=True, hi=1000.0)] | None = None
+    step: Annotated[float, Q("s", lo=0.01, hi=600.0)]
+    seed: Annotated[int, Int(0, 2**31 - 1)] = 0
+    craft: CraftSpec
+    cmgs: Annotated[list[CMGSpec], Items(1, 8)]
+    orbit: AgenaOrbit
+    solar_series: SolarSeriesSpec = Field(default_factory=SolarSeriesSpec)
+    environment: AgenaEnvironment = Field(default_factory=AgenaEnvironment)
+    torques: AgenaTorques = Field(default_factory=AgenaTorques)
+    initial: AgenaInitial = Field(default_factory=AgenaInitial)
+    sensors: AgenaSensors = Field(default_factory=AgenaSensors)
+    controller: AgenaController
+    plant: AgenaPlantSpec = Field(default_factory=AgenaPlantSpec)
+    recorder: AgenaRecorder = Field(default_factory=AgenaRecorder)
 
 
 @dataclass(frozen=True)
@@ -171,6 +200,7 @@ class AgenaScenario:
     sensors: dict[str, Any] = field(default_factory=dict)  # none of the rigid-body graph's sensors
     integration_step_ns: int = 0
     record_every: int = 1
+    model: AgenaModel | None = field(default=None, repr=False, compare=False)  # the validated typed tree
 
     @property
     def step_ns(self) -> int:
@@ -192,7 +222,7 @@ class AgenaScenario:
         """Exchange steps between two samples of ``sensor``."""
         return round(self.agena_sensors[sensor]["interval"] / self.step)
 
-    def with_overrides(self, **changes: Any) -> AgenaScenario:
+    def with_overrides(self, **changes: Any) -> "AgenaScenario":
         raw = dict(self.raw)
         raw.update(changes)
         text = yaml.safe_dump(raw, sort_keys=False) if changes else self.source_text
@@ -230,12 +260,13 @@ def _craft(d: dict[str, Any]) -> Craft:
 
 
 def from_dict(data: object, *, source_text: str = "", path: str = "") -> AgenaScenario:
-    d = AGENA_TOP.parse("", data)
+    model = validate(AgenaModel, data)
+    d = model.to_plain()
     try:
         from .timescales import parse_epoch
 
         parse_epoch(d["epoch"])
-    except (ValueError, TypeError) as exc:
+    except (ValueError, TypeError, OverflowError) as exc:
         raise ScenarioError("epoch", f"not an ISO-8601 UTC time ({exc})") from None
     craft = _craft(d)
     step = d["step"]
@@ -269,5 +300,5 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> AgenaSc
         environment=d["environment"], sources=tuple(s for s in SOURCES if d["torques"][s]), initial=d["initial"],
         agena_sensors=sensors, controller=ctl, plant={**d["plant"], "exchange": "held"},
         recorder={**d["recorder"], "windows": "all", "record_step": None},
-        source_text=source_text, path=path, raw=dict(data) if isinstance(data, dict) else {},
+        source_text=source_text, path=path, raw=dict(data) if isinstance(data, dict) else {}, model=model,
     )

@@ -13,12 +13,12 @@ transits, and what its vehicle model carries.
 Needs ``plant.exchange: stages`` (transits at every integration step) and a star mapper.
 """
 
-from __future__ import annotations
-
 import math
-from typing import Any
+from typing import Annotated, Any, Literal
 
-from .schema import Choice, Q, ScenarioError, Section, Text, default, optional
+from pydantic import model_validator
+
+from .schema import CHOICE, TEXT, Q, ScenarioError, Section, run_check
 
 SOURCES = ("residual_magnetic", "eddy_current", "gravity_gradient", "aerodynamic", "solar_pressure")
 PARAMETERS = ("eddy_k", "residual_moment")
@@ -57,21 +57,23 @@ def _check(path: str, d: dict[str, Any]) -> None:
         raise ScenarioError(f"{path}.estimate", "residual_moment needs residual_magnetic in estimator.torques")
 
 
-ESTIMATOR = Section(
-    {
-        "torques": default(Text(), "all five"),
-        "eddy_model": optional(Choice(("sphere", "three_coefficient"))),
-        "estimate": default(Text(), ""),
-        "initial_attitude_sigma": default(Q("rad", lo=0.0, lo_open=True, hi=math.pi, display="deg"),
-                                          math.radians(0.1)),
-        "initial_rate_sigma": default(Q("rad/s", lo=0.0, lo_open=True, hi=1.0), 1e-4),
-        "parameter_sigma": default(Q("", lo=0.0, lo_open=True, hi=10.0), 0.1),
-        "process_noise": default(Q("rad**2/s**3", lo=0.0, hi=1.0), 1e-18),
-    },
-    check=_check,
-    doc="the attitude estimator on the mappers' transits (issue 12): its model's torque subset, the "
-    "estimated coefficients, the prior",
-)
+class Estimator(Section):
+    """the attitude estimator on the mappers' transits (issue 12): its model's torque subset, the
+    estimated coefficients, the prior."""
+
+    torques: Annotated[str, TEXT] = "all five"
+    eddy_model: Annotated[Literal["sphere", "three_coefficient"], CHOICE] | None = None
+    estimate: Annotated[str, TEXT] = ""
+    initial_attitude_sigma: Annotated[float, Q("rad", lo=0.0, lo_open=True, hi=math.pi, display="deg")] = \
+        math.radians(0.1)
+    initial_rate_sigma: Annotated[float, Q("rad/s", lo=0.0, lo_open=True, hi=1.0)] = 1e-4
+    parameter_sigma: Annotated[float, Q("", lo=0.0, lo_open=True, hi=10.0)] = 0.1
+    process_noise: Annotated[float, Q("rad**2/s**3", lo=0.0, hi=1.0)] = 1e-18
+
+    @model_validator(mode="after")
+    def _check(self) -> "Estimator":
+        run_check(_check, self)
+        return self
 
 
 def check_estimator(d: dict[str, Any]) -> None:

@@ -8,59 +8,80 @@ the tether plant (``/clock``, ``/tether/state``), the tension controller (``/con
 the recorder.
 """
 
-from __future__ import annotations
-
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import yaml
+from pydantic import Field
 
 from . import tether as te
 from .constants import MU_EARTH, R_EARTH
-from .schema import Choice, Flag, Int, Q, ScenarioError, Section, Text, default, optional, required
+from .schema import CHOICE, FLAG, TEXT, Int, Q, ScenarioError, Section, validate
 
-ANGLE = dict(unit="rad", display="deg")
+Angle = Annotated[float, Q("angle", lo=-2 * math.pi, hi=2 * math.pi, display="deg")]
+Mass = Annotated[float, Q("kg", lo=0.0, lo_open=True)]
+Length = Annotated[float, Q("m", lo=0.0, lo_open=True, display="km")]
 
-TETHER_TOP = Section(
-    {
-        "kind": required(Choice(("tether",))),
-        "name": required(Text()),
-        "description": default(Text(), ""),
-        "duration": required(Q("s", lo=0.0, lo_open=True, hi=365 * 86400.0)),
-        "step": required(Q("s", lo=0.0, lo_open=True)),
-        "integration_step": optional(Q("s", lo=0.0, lo_open=True)),
-        "station": required(Section({
-            "mass": required(Q("kg", lo=0.0, lo_open=True)),
-            "altitude": required(Q("m", lo=0.0, lo_open=True, display="km")),
-            "gravitational_parameter": default(Q("m**3/s**2", lo=0.0, lo_open=True), MU_EARTH),
-        }, doc="m1 on a circular orbit of radius r1 = R_earth + altitude")),
-        "subsatellite": required(Section({"mass": required(Q("kg", lo=0.0, lo_open=True))})),
-        "tether": required(Section({
-            "max_length": required(Q("m", lo=0.0, lo_open=True, display="km")),
-            "initial_length": required(Q("m", lo=0.0, lo_open=True, display="km")),
-            "initial_angle": required(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE)),
-            # default: on the law of Eq. (10) at the initial angle, l_dot = K_sigma(theta0) n l0
-            "initial_length_rate": optional(Q("m/s")),
-            "initial_angle_rate": default(Q("rad/s", display="deg/s"), 0.0),
-        }, doc="l from the station, theta from the local vertical (up) toward along-track")),
-        "controller": required(Section({
-            "type": required(Choice(("angle_hold", "external"))),
-            "angle": required(Q(lo=-2 * math.pi, hi=2 * math.pi, **ANGLE)),
-        }, doc="angle_hold: the tension law of Eq. (8) for the angle (the note's theta); external: "
-               "a user's node on /control/tension")),
-        "plant": default(Section({
-            # linear: the tension extrapolated from the last two commands across a step (second
-            # order, as plant.torque_hold: linear); zoh: held constant
-            "tension_hold": default(Choice(("linear", "zoh")), "linear"),
-            "input_timeout": default(Q("s", lo=0.0, lo_open=True), 20.0),
-        }), {}),
-        "recorder": default(Section({
-            "enabled": default(Flag(), True),
-            "chunk_size": default(Int(lo=4096, hi=1 << 30), 262144),
-        }), {}),
-    },
-)
+
+class Station(Section):
+    """m1 on a circular orbit of radius r1 = R_earth + altitude."""
+
+    mass: Mass
+    altitude: Length
+    gravitational_parameter: Annotated[float, Q("m**3/s**2", lo=0.0, lo_open=True)] = MU_EARTH
+
+
+class Subsatellite(Section):
+    mass: Mass
+
+
+class TetherSpec(Section):
+    """l from the station, theta from the local vertical (up) toward along-track."""
+
+    max_length: Length
+    initial_length: Length
+    initial_angle: Angle
+    # default: on the law of Eq. (10) at the initial angle, l_dot = K_sigma(theta0) n l0
+    initial_length_rate: Annotated[float, Q("m/s")] | None = None
+    initial_angle_rate: Annotated[float, Q("rad/s", display="deg/s")] = 0.0
+
+
+class TetherController(Section):
+    """angle_hold: the tension law of Eq. (8) for the angle (the note's theta); external: a user's
+    node on /control/tension."""
+
+    type: Annotated[Literal["angle_hold", "external"], CHOICE]
+    angle: Angle
+
+
+class TetherPlant(Section):
+    # linear: the tension extrapolated from the last two commands across a step (second order, as
+    # plant.torque_hold: linear); zoh: held constant
+    tension_hold: Annotated[Literal["linear", "zoh"], CHOICE] = "linear"
+    input_timeout: Annotated[float, Q("s", lo=0.0, lo_open=True)] = 20.0
+
+
+class TetherRecorder(Section):
+    enabled: Annotated[bool, FLAG] = True
+    chunk_size: Annotated[int, Int(4096, 1 << 30)] = 262144
+
+
+class TetherModel(Section):
+    """A tether scenario (``kind: tether``)."""
+
+    kind: Annotated[Literal["tether"], CHOICE]
+    name: Annotated[str, TEXT]
+    description: Annotated[str, TEXT] = ""
+    duration: Annotated[float, Q("s", lo=0.0, lo_open=True, hi=365 * 86400.0)]
+    step: Annotated[float, Q("s", lo=0.0, lo_open=True)]
+    integration_step: Annotated[float, Q("s", lo=0.0, lo_open=True)] | None = None
+    station: Station
+    subsatellite: Subsatellite
+    tether: TetherSpec
+    controller: TetherController
+    plant: TetherPlant = Field(default_factory=TetherPlant)
+    recorder: TetherRecorder = Field(default_factory=TetherRecorder)
 
 
 @dataclass(frozen=True)
@@ -86,6 +107,7 @@ class TetherScenario:
     kind: str = "tether"
     torques: dict[str, Any] = field(default_factory=dict)
     sensors: dict[str, Any] = field(default_factory=dict)
+    model: TetherModel | None = field(default=None, repr=False, compare=False)  # the validated typed tree
 
     @property
     def step_ns(self) -> int:
@@ -134,7 +156,7 @@ class TetherScenario:
             l_dot = float(te.k_sigma(t["initial_angle"])) * self.orbit_rate * t["initial_length"]
         return l_dot, t["initial_angle_rate"]
 
-    def with_overrides(self, **changes: Any) -> TetherScenario:
+    def with_overrides(self, **changes: Any) -> "TetherScenario":
         """A copy with top-level raw fields replaced (re-validated), as ``Scenario.with_overrides``."""
         raw = dict(self.raw)
         raw.update(changes)
@@ -143,7 +165,8 @@ class TetherScenario:
 
 
 def from_dict(data: object, *, source_text: str = "", path: str = "") -> TetherScenario:
-    d = TETHER_TOP.parse("", data)
+    model = validate(TetherModel, data)
+    d = model.to_plain()
     if d["step"] > d["duration"]:
         raise ScenarioError("step", f"{d['step']} s is larger than the duration {d['duration']} s")
     if round(d["step"] * 1e9) < 1000:
@@ -164,5 +187,5 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> TetherS
         integration_substeps=max(1, round(sub)), station=d["station"], subsatellite=d["subsatellite"],
         tether=t, controller=d["controller"], plant={**d["plant"], "exchange": "held"},
         recorder={**d["recorder"], "windows": "all", "record_step": None},
-        source_text=source_text, path=path, raw=dict(data) if isinstance(data, dict) else {},
+        source_text=source_text, path=path, raw=dict(data) if isinstance(data, dict) else {}, model=model,
     )

@@ -320,11 +320,11 @@ def _code_hash() -> str:
     if not _CODE_HASH:
         import inspect
 
-        from .. import surfaces
         from . import pressure_integrals
+        from ..surfaces import geometry, model, parts
 
         h = hashlib.sha256()
-        for mod in (surfaces, pressure_integrals):
+        for mod in (parts, geometry, model, pressure_integrals):
             try:
                 h.update(Path(mod.__file__ or "").read_bytes())
             except OSError:  # no source: the compiled code of its functions

@@ -178,4 +178,4 @@ def test_a_surface_size_must_be_a_length(written, ok):
         with pytest.raises(sc.ScenarioError) as info:
             sc.from_dict(data)
         assert info.value.path == "spacecraft.surfaces.parts[0].radius"
-        assert "neither a length nor an angle" in str(info.value)
+        assert f"{written!r} is not convertible to m" in str(info.value)

@@ -102,18 +102,18 @@ def test_from_dict_builds_the_arrs_model():
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (lambda d: d["parts"][1].__setitem__("width", -0.2), r"parts\[1\]\.width: must be positive"),
+        (lambda d: d["parts"][1].__setitem__("width", -0.2), r"parts\[1\]\.width: -0.2 is out of range \(allowed: 0 m < value"),
         (lambda d: d["parts"][1].pop("length"), r"parts\[1\]\.length: missing"),
-        (lambda d: d["parts"][0].__setitem__("colour", "red"), r"parts\[0\]\.colour: unknown field"),
+        (lambda d: d["parts"][0].__setitem__("colour", "red"), r"parts\[0\]\.colour: unknown key"),
         (lambda d: d["parts"][0].__setitem__("type", "sphere"), r"parts\[0\]\.type: unknown part type"),
-        (lambda d: d["parts"][0].__setitem__("axis", [0, 1]), r"parts\[0\]\.axis: expected three"),
+        (lambda d: d["parts"][0].__setitem__("axis", [0, 1]), r"parts\[0\]\.axis: expected shape \(3,\), got \(2,\)"),
         (lambda d: d["parts"][0].__setitem__("axis", [0, 0, 0]), r"parts\[0\]\.axis: must be a non-zero"),
         (lambda d: d["parts"][0].__setitem__("sides", 2), r"parts\[0\]\.sides"),
         (lambda d: d["parts"][0].__setitem__("optics", {"absorbed": 0.5, "specular": 0.6}), r"parts\[0\]\.optics"),
         (lambda d: d["parts"][1].__setitem__("tilt", 2.0), r"parts\[1\]\.tilt"),
-        (lambda d: d.__setitem__("drag_coefficient", 0), r"drag_coefficient: must be positive"),
+        (lambda d: d.__setitem__("drag_coefficient", 0), r"drag_coefficient: 0 is out of range \(allowed: 0 < value"),
         (lambda d: d.__setitem__("parts", []), r"parts: expected a non-empty list"),
-        (lambda d: d.__setitem__("shape", "hex"), r"shape: unknown field"),
+        (lambda d: d.__setitem__("shape", "hex"), r"shape: unknown key"),
     ],
 )
 def test_from_dict_errors_name_the_field(edit, message):

@@ -1,0 +1,1 @@
+../../scenarios/surfaces/arrs.yaml
