@@ -143,6 +143,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="bag folder of the same craft without compensation (--controller none): the report "
                     "then compares the two and gives the cut (before / after) per angle")
     ar.add_argument("--plot-dir", metavar="DIR", help="where the figure goes (default: beside BAG)")
+    sub.add_parser("schema", help="print the JSON Schema of scenario files (for editors: "
+                   "spacecraft-sim schema > scenario.schema.json)")
     b = sub.add_parser("bag", help="bag tools")
     bsub = b.add_subparsers(dest="bag_command", required=True)
     c = bsub.add_parser(
@@ -387,6 +389,13 @@ def _main(argv: list[str] | None = None) -> int:
             return 2
         print(result.summary())
         return result.exit_code
+    if args.command == "schema":
+        import json
+
+        from spacecraft_sim.scenario import json_schema
+
+        print(json.dumps(json_schema(), indent=2))
+        return 0
     if args.command == "graph":
         import yaml
 

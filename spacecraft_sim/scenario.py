@@ -21,11 +21,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import yaml
 
 from . import yamlsafe
-from .constants import MU_EARTH, R_EARTH, SOLAR_CONSTANT
 from .scenario_estimator import check_estimator
 from .scenario_limits import check_integrable
 from .scenario_model import ScenarioModel
@@ -101,7 +99,7 @@ class Scenario:
         rec = self.recorder.get("record_step")
         return 1 if rec is None else max(1, round(rec * 1e9 / self.integration_step_ns))
 
-    def with_overrides(self, **changes: Any) -> "Scenario":
+    def with_overrides(self, **changes: Any) -> Scenario:
         """A copy with top-level raw fields replaced (re-validated), e.g. ``duration="60 s"``."""
         raw = dict(self.raw)
         raw.update(changes)
@@ -234,6 +232,21 @@ def _check_epoch(text: str, duration: float, field_model: str) -> None:
             "epoch", f"the run ({epoch.date()} to {end.date()}) must lie within IGRF-14's {lo}-{hi} "
             f"for magnetic_field: {field_model}"
         )
+
+
+def json_schema() -> dict[str, Any]:
+    """The JSON Schema of a scenario file of any kind (spinner, ``kind: agena``, ``kind: tether``), for
+    editors: ``spacecraft-sim schema > scenario.schema.json`` (``scenarios/scenario.schema.json``).
+    It checks the structure, the keys and the kinds of values; the units, ranges and checks across
+    fields are the loader's (a quantity is a number or a text there)."""
+    from pydantic import TypeAdapter
+
+    from .scenario_agena import AgenaModel
+    from .scenario_tether import TetherModel
+
+    schema = TypeAdapter(ScenarioModel | AgenaModel | TetherModel).json_schema()
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "spacecraft_sim scenario",
+            **schema}
 
 
 MAX_BYTES = 1 << 20

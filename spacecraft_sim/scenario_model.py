@@ -12,8 +12,8 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from .constants import MU_EARTH, R_EARTH, SOLAR_CONSTANT
-from .schema import CHOICE, FLAG, TEXT, Arr, Int, Q, ScenarioError, Section, run_check
 from .scenario_estimator import Estimator
+from .schema import CHOICE, FLAG, TEXT, Arr, Int, Q, ScenarioError, Section, run_check
 from .surfaces.spec import Surfaces
 
 # Physical ranges of the quantities without a natural bound (each far beyond any craft the

@@ -213,7 +213,7 @@ TEXT = _before(_check_text)
 FLAG = _before(_check_flag)
 
 
-def Int(lo: int | None = None, hi: int | None = None) -> Any:  # noqa: N802 - reads as a type
+def Int(lo: int | None = None, hi: int | None = None) -> Any:
     """``Annotated[int, Int(lo, hi)]``: a whole number (not a boolean, not 1e6 written as text)."""
 
     def check(value: object, source: Any) -> object:
@@ -226,7 +226,7 @@ def Int(lo: int | None = None, hi: int | None = None) -> Any:  # noqa: N802 - re
     return _before(check)
 
 
-def Items(lo: int, hi: int) -> Any:  # noqa: N802
+def Items(lo: int, hi: int) -> Any:
     """``Annotated[list[X], Items(1, 8)]``: a list of ``lo`` to ``hi`` entries."""
 
     def check(value: object, source: Any) -> object:
@@ -343,17 +343,17 @@ def validate(model: type[M], data: object) -> M:
 
 
 __all__ = [
-    "Arr",
     "CHOICE",
     "DIMENSIONS",
     "FLAG",
+    "TEXT",
+    "Arr",
     "Int",
     "Items",
     "Q",
     "Quantity",
     "ScenarioError",
     "Section",
-    "TEXT",
     "as_plain",
     "before",
     "error_path",

@@ -16,6 +16,7 @@ import numpy as np
 
 from .parts import Cylinder, Disk, FlatPanel, Optics, PanelRing, Part, SurfaceModelError, azimuth_frame
 
+
 @dataclass(frozen=True, eq=False)
 class FlatFace:
     """A flat receiving face: a convex polygon (``poly`` in the in-plane frame, counter-clockwise) or a

@@ -150,3 +150,15 @@ def test_tessellation_covers_every_surface(circular):
         w = m.geometry.walls[0]
         mom_faces = mom_faces + 2 * math.pi * w.radius * (w.y1 - w.y0) * w.bound_centre
     assert mom_facets == pytest.approx(mom_faces, abs=1e-9)
+
+
+def test_the_arrs_file_is_the_documented_model():
+    """scenarios/surfaces/arrs.yaml holds docs/pressure_torques.md's assumed ARRS (its table), the
+    panels rooted at the hexagon's apothem W cos(30 deg)."""
+    body, panels = arrs_surface_model().parts
+    assert (body.sides, body.radius, body.length, body.centre) == (6, 0.8, 1.0, (0.0, 0.0, 0.0))
+    assert (panels.n, panels.width, panels.length, panels.centre) == (6, 0.6, 0.81, (0.0, 0.5, 0.0))
+    assert panels.inner_radius == pytest.approx(0.8 * math.cos(math.pi / 6), rel=1e-15)
+    assert panels.inner_radius + panels.length == pytest.approx(1.50, abs=0.005)  # "to 1.50 m from the axis"
+    assert body.optics == panels.front_optics == Optics(0.9, 0.1, 0.0) and panels.back_optics is None
+    assert arrs_surface_model().drag_coefficient == 2.0
