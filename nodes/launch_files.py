@@ -16,6 +16,7 @@ import yaml
 from spacecraft_sim.initial import orbit_elements
 from spacecraft_sim.orbit import elements_to_state
 from spacecraft_sim.scenario import Scenario
+from spacecraft_sim.schema import node_params
 from spacecraft_sim.sensors.registry import steps_between_samples
 
 from .graph import NodeSpec
@@ -54,10 +55,10 @@ def external_controller_params(scenario: Scenario) -> dict[str, Any]:
     for name, cfg in sorted(scenario.sensors.items()):
         out[f"{name}_every_steps"] = steps_between_samples(cfg["rate"], scenario.step)
         out[f"{name}_rate"] = float(cfg["rate"])
+        params = node_params(cfg)
         for key in ("noise_std", "bias", "timing_noise_std"):
-            value = cfg.get(key)
-            if value is not None:
-                out[f"{name}_{key}"] = [float(x) for x in np.ravel(value)] if np.ndim(value) else float(value)
+            if key in params:
+                out[f"{name}_{key}"] = params[key]
     return out
 
 

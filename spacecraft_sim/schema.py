@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar, NoReturn, TypeVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, PrivateAttr, ValidationError, model_validator
 from pydantic_core import PydanticCustomError, core_schema
 
 from .units import UnitError, _as_float, array_to_si, show, to_si, yaml_number_hint
@@ -278,15 +278,24 @@ class Section(BaseModel):
             return {k: {} if v is None else v for k, v in value.items()}
         return value
 
+    @model_validator(mode="wrap")
+    @classmethod
+    def _given_order(cls, value: Any, handler: Any) -> Any:
+        """A named section keeps the order its names were written in (the order nodes start in)."""
+        section = handler(value)
+        if cls.named and isinstance(value, Mapping):
+            section._order = tuple(k for k in value if k in cls.model_fields)
+        return section
+
+    _order: tuple[str, ...] = PrivateAttr(default=())
+
     def to_plain(self) -> dict[str, Any]:
-        """The section as the mapping downstream code reads (SI; a named section: given names only)."""
-        out = {}
-        for key in type(self).model_fields:
-            value = getattr(self, key)
-            if self.named and value is None:
-                continue
-            out[key] = as_plain(value)
-        return out
+        """The section as the mapping downstream code reads (SI; a named section: the names given,
+        in the order given)."""
+        if self.named:
+            keys = [*self._order, *(k for k in type(self).model_fields if k not in self._order)]
+            return {k: as_plain(getattr(self, k)) for k in keys if getattr(self, k) is not None}
+        return {key: as_plain(getattr(self, key)) for key in type(self).model_fields}
 
 
 def as_plain(value: Any) -> Any:
@@ -296,6 +305,23 @@ def as_plain(value: Any) -> Any:
     if isinstance(value, list):
         return [as_plain(v) for v in value]
     return value
+
+
+def ros_value(value: Any) -> Any:
+    """A section value as a ROS 2 parameter: arrays (and lists of numbers) flat lists of floats,
+    numpy scalars Python numbers, the rest (numbers, texts, booleans) unchanged."""
+    if isinstance(value, (np.ndarray, list, tuple)):
+        return [float(x) for x in np.ravel(value)]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def node_params(section: Section | Mapping[str, Any]) -> dict[str, Any]:
+    """A section's fields as a node's ROS 2 parameters (SI, :func:`ros_value`); the fields not given
+    (``None``) are left out, so that the node keeps its own default."""
+    plain = section.to_plain() if isinstance(section, Section) else section
+    return {k: ros_value(v) for k, v in plain.items() if v is not None}
 
 
 def run_check(check: Callable[[str, dict[str, Any]], None], section: Section) -> None:
@@ -359,6 +385,8 @@ __all__ = [
     "error_path",
     "fail",
     "first_error",
+    "node_params",
+    "ros_value",
     "run_check",
     "validate",
 ]

@@ -145,9 +145,7 @@ def build_sensor(name: str, params: dict[str, Any], seed: int, step_s: float) ->
 
 
 def sensor_params(name: str, scenario: Any) -> dict[str, Any]:
-    out = {}
-    for k, v in scenario.sensors[name].items():
-        if v is None:
-            continue
-        out[k] = [float(x) for x in np.ravel(v)] if isinstance(v, np.ndarray) else v
-    return out
+    """The SI parameters of sensor ``name`` in a loaded scenario (what its node is given)."""
+    from ..schema import node_params
+
+    return node_params(scenario.sensors[name])

@@ -278,12 +278,9 @@ def warm_up(scenario: Any) -> None:
 
 def source_params(name: str, scenario: Any) -> dict[str, Any]:
     """The SI parameters of source ``name`` in a loaded scenario (what its node is given)."""
-    cfg = dict(scenario.torques[name])
-    out: dict[str, Any] = {}
-    for key, value in cfg.items():
-        if value is None:
-            continue
-        out[key] = [float(x) for x in np.ravel(value)] if isinstance(value, np.ndarray) else value
+    from ..schema import node_params
+
+    out = node_params(scenario.torques[name])
     if name in ("solar_pressure", "aerodynamic"):
         import json
 

@@ -179,3 +179,14 @@ def test_a_surface_size_must_be_a_length(written, ok):
             sc.from_dict(data)
         assert info.value.path == "spacecraft.surfaces.parts[0].radius"
         assert f"{written!r} is not convertible to m" in str(info.value)
+
+
+def test_named_sections_keep_the_order_written():
+    """torques and sensors list the names given, in the order given (the order their nodes start in)."""
+    d = arrs_dict()
+    d["torques"] = {"gravity_gradient": None, "eddy_current": {"k": "1e-6 ft-lb-s/G^2"}}
+    d["sensors"] = {"gyro": {"rate": "1/60 Hz"}, "magnetometer": {"rate": "1/60 Hz"}}
+    s = sc.from_dict(d)
+    assert list(s.torques) == ["gravity_gradient", "eddy_current"] and s.torques["gravity_gradient"] == {}
+    assert list(s.sensors) == ["gyro", "magnetometer"]
+    assert s.model is not None and s.model.sensors.gyro.rate == pytest.approx(1 / 60)
