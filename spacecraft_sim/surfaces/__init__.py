@@ -9,15 +9,8 @@
 
 from __future__ import annotations
 
-from .arrs import (
-    ARRS_CYLINDER_LENGTH,
-    ARRS_L2,
-    ARRS_PANEL_LENGTH,
-    ARRS_PANEL_WIDTH,
-    ARRS_REFLECTION,
-    ARRS_SIDE,
-    arrs_surface_model,
-)
+from . import arrs as _arrs
+from .arrs import arrs_surface_model
 from .geometry import (
     CircularWall,
     FlatFace,
@@ -43,14 +36,12 @@ from .parts import (
 )
 from .spec import FROM_DICT_LAYOUT
 
-__all__ = [
+
+def __getattr__(name: str) -> float:  # the ARRS_* dimensions, read from the file on first use
+    return getattr(_arrs, name)  # type: ignore[no-any-return]
+
+__all__ = [  # and the ARRS_* dimensions (read on first use, .arrs)
     "ABSORBING",
-    "ARRS_CYLINDER_LENGTH",
-    "ARRS_L2",
-    "ARRS_PANEL_LENGTH",
-    "ARRS_PANEL_WIDTH",
-    "ARRS_REFLECTION",
-    "ARRS_SIDE",
     "FROM_DICT_LAYOUT",
     "CircularWall",
     "Cylinder",

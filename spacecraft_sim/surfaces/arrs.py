@@ -38,33 +38,39 @@ def _parts() -> tuple[Cylinder, PanelRing]:
     return body, panels  # type: ignore[return-value]
 
 
-ARRS_SIDE = _parts()[0].radius
-"""Hexagon side width W = circumradius, m (assumed): 1.6 m across the corners, 1.39 m across flats."""
-ARRS_CYLINDER_LENGTH = _parts()[0].length
-"""Length L = L1 + L2 of the hexagonal cylinder, m (assumed)."""
-ARRS_L2 = _parts()[1].centre[1]
-"""Distance from the centre of mass to the solar-panel end, m (assumed L1 = L2)."""
-ARRS_PANEL_WIDTH = _parts()[1].width
-"""Solar panel width d, m (assumed)."""
-ARRS_PANEL_LENGTH = _parts()[1].length
-"""Solar panel length h (radial, from the face at the apothem to 1.50 m from the axis), m (assumed)."""
-ARRS_REFLECTION = _parts()[0].optics.specular
-"""Seed 000's eps0, the specularly reflected fraction (assumed, every surface)."""
+_CONSTANTS = {
+    "ARRS_SIDE": lambda: _parts()[0].radius,
+    "ARRS_CYLINDER_LENGTH": lambda: _parts()[0].length,
+    "ARRS_L2": lambda: _parts()[1].centre[1],
+    "ARRS_PANEL_WIDTH": lambda: _parts()[1].width,
+    "ARRS_PANEL_LENGTH": lambda: _parts()[1].length,
+    "ARRS_REFLECTION": lambda: _parts()[0].optics.specular,
+}
+"""The file's dimensions by their names in seed 000, read on first use (the file is read once):
+``ARRS_SIDE`` W, the hexagon's side = circumradius; ``ARRS_CYLINDER_LENGTH`` L = L1 + L2;
+``ARRS_L2`` the centre of mass to the solar-panel end; ``ARRS_PANEL_WIDTH`` d; ``ARRS_PANEL_LENGTH``
+h (radial); ``ARRS_REFLECTION`` eps0 (m; eps0 a fraction)."""
 
 
-def arrs_surface_model(circular: bool = False, eps0: float = ARRS_REFLECTION,
+def __getattr__(name: str) -> float:
+    if name in _CONSTANTS:
+        return float(_CONSTANTS[name]())
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def arrs_surface_model(circular: bool = False, eps0: float | None = None,
                        drag_coefficient: float | None = None, panel_cant: float = 0.0) -> SurfaceModel:
     """The ARRS of seed 000, Fig. 1 (``scenarios/surfaces/arrs.yaml``).
 
     ``circular=True`` gives the paper's assumption 3 (the sides a circular cylinder of the same
     perimeter, radius ``3 W / pi``, the panels starting at that radius).  ``eps0``: every surface's
-    reflection coefficient instead of the file's; ``drag_coefficient``: C instead of the file's
+    reflection coefficient instead of the file's (0.1); ``drag_coefficient``: C instead of the file's
     (2); ``panel_cant`` (rad): the windmill twist of every panel (:class:`PanelRing`'s ``cant``),
     zero in Fig. 1; ``scenarios/arrs.yaml`` fits it to the paper's solar spin-up (``docs/table2.md``).
     """
     model = _from_file()
     body, panels = _parts()
-    if eps0 != ARRS_REFLECTION:
+    if eps0 is not None and eps0 != body.optics.specular:
         optics = Optics.from_reflection_coefficient(eps0)
         body, panels = replace(body, optics=optics), replace(panels, front_optics=optics)
     if circular:
@@ -77,5 +83,4 @@ def arrs_surface_model(circular: bool = False, eps0: float = ARRS_REFLECTION,
     return SurfaceModel((body, panels), c, name=model.name + (" (circular)" if circular else ""))
 
 
-__all__ = ["ARRS_CYLINDER_LENGTH", "ARRS_L2", "ARRS_PANEL_LENGTH", "ARRS_PANEL_WIDTH", "ARRS_REFLECTION",
-           "ARRS_SIDE", "arrs_surface_model"]
+__all__ = ["arrs_surface_model"]  # and the ARRS_* dimensions (module __getattr__)
