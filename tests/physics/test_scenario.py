@@ -190,3 +190,21 @@ def test_named_sections_keep_the_order_written():
     assert list(s.torques) == ["gravity_gradient", "eddy_current"] and s.torques["gravity_gradient"] == {}
     assert list(s.sensors) == ["gyro", "magnetometer"]
     assert s.model is not None and s.model.sensors.gyro.rate == pytest.approx(1 / 60)
+
+
+def test_one_quantity_type_checks_the_dimension():
+    """``Quantity["length"]`` (= Q("m")): any length unit converts to m; a mass, a time or a bare
+    number (not zero) is refused with the README's wording."""
+    from pydantic import TypeAdapter, ValidationError
+
+    from spacecraft_sim.schema import Quantity, first_error
+
+    length = TypeAdapter(Quantity["length"])
+    assert length.validate_python("80 cm") == pytest.approx(0.8, rel=1e-15)
+    assert length.validate_python("2.6 ft") == pytest.approx(2.6 * 0.3048, rel=1e-15)
+    assert length.validate_python(0) == 0.0
+    for bad, why in [("0.8 kg", "'0.8 kg' is not convertible to m"), ("3 s", "'3 s' is not convertible to m"),
+                     (0.8, "0.8 has no unit; write it with one, e.g. '0.8 km'")]:
+        with pytest.raises(ValidationError) as info:
+            length.validate_python(bad)
+        assert first_error(info.value).message == f"{why} (allowed: any value, in any unit convertible to m)"
