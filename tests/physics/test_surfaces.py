@@ -102,18 +102,18 @@ def test_from_dict_builds_the_arrs_model():
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (lambda d: d["parts"][1].__setitem__("width", -0.2), r"parts\[1\]\.width: must be positive"),
+        (lambda d: d["parts"][1].__setitem__("width", -0.2), r"parts\[1\]\.width: -0.2 is out of range \(allowed: 0 m < value"),
         (lambda d: d["parts"][1].pop("length"), r"parts\[1\]\.length: missing"),
-        (lambda d: d["parts"][0].__setitem__("colour", "red"), r"parts\[0\]\.colour: unknown field"),
+        (lambda d: d["parts"][0].__setitem__("colour", "red"), r"parts\[0\]\.colour: unknown key"),
         (lambda d: d["parts"][0].__setitem__("type", "sphere"), r"parts\[0\]\.type: unknown part type"),
-        (lambda d: d["parts"][0].__setitem__("axis", [0, 1]), r"parts\[0\]\.axis: expected three"),
+        (lambda d: d["parts"][0].__setitem__("axis", [0, 1]), r"parts\[0\]\.axis: expected shape \(3,\), got \(2,\)"),
         (lambda d: d["parts"][0].__setitem__("axis", [0, 0, 0]), r"parts\[0\]\.axis: must be a non-zero"),
         (lambda d: d["parts"][0].__setitem__("sides", 2), r"parts\[0\]\.sides"),
         (lambda d: d["parts"][0].__setitem__("optics", {"absorbed": 0.5, "specular": 0.6}), r"parts\[0\]\.optics"),
         (lambda d: d["parts"][1].__setitem__("tilt", 2.0), r"parts\[1\]\.tilt"),
-        (lambda d: d.__setitem__("drag_coefficient", 0), r"drag_coefficient: must be positive"),
+        (lambda d: d.__setitem__("drag_coefficient", 0), r"drag_coefficient: 0 is out of range \(allowed: 0 < value"),
         (lambda d: d.__setitem__("parts", []), r"parts: expected a non-empty list"),
-        (lambda d: d.__setitem__("shape", "hex"), r"shape: unknown field"),
+        (lambda d: d.__setitem__("shape", "hex"), r"shape: unknown key"),
     ],
 )
 def test_from_dict_errors_name_the_field(edit, message):
@@ -150,3 +150,15 @@ def test_tessellation_covers_every_surface(circular):
         w = m.geometry.walls[0]
         mom_faces = mom_faces + 2 * math.pi * w.radius * (w.y1 - w.y0) * w.bound_centre
     assert mom_facets == pytest.approx(mom_faces, abs=1e-9)
+
+
+def test_the_arrs_file_is_the_documented_model():
+    """scenarios/surfaces/arrs.yaml holds docs/pressure_torques.md's assumed ARRS (its table), the
+    panels rooted at the hexagon's apothem W cos(30 deg)."""
+    body, panels = arrs_surface_model().parts
+    assert (body.sides, body.radius, body.length, body.centre) == (6, 0.8, 1.0, (0.0, 0.0, 0.0))
+    assert (panels.n, panels.width, panels.length, panels.centre) == (6, 0.6, 0.81, (0.0, 0.5, 0.0))
+    assert panels.inner_radius == pytest.approx(0.8 * math.cos(math.pi / 6), rel=1e-15)
+    assert panels.inner_radius + panels.length == pytest.approx(1.50, abs=0.005)  # "to 1.50 m from the axis"
+    assert body.optics == panels.front_optics == Optics(0.9, 0.1, 0.0) and panels.back_optics is None
+    assert arrs_surface_model().drag_coefficient == 2.0
