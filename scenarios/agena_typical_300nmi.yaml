@@ -9,6 +9,10 @@ name: agena_typical_300nmi
 description: seed 002 Table 2 at 300 nmi, magnetic compensation after one orbit of data
 
 epoch: "2026-03-20T00:00:00Z"   # ASSUMED (the paper's runs give no date; March: sun near the equator)
+# With RAAN 0 the sun is 1 deg from this polar orbit's plane (noon-midnight) and the drag bulge apex
+# 29 deg from it: one of the harder sun geometries at 300 nmi (a large aerodynamic pitch torque to
+# cancel).  Kept on purpose, not tuned: the cut against the sun geometry, bulge exponent, field model
+# and measuring window is tabulated in docs/agena_compensation.md (python -m spacecraft_sim.agena.sweep).
 orbits: 38              # 8 orbits for the start-up librations to decay, the data orbit, 29 more (30 in all)
 step: 5 s               # exchange step (torques held linearly over it; halving it moves 30 orbits < 1e-4 deg)
 seed: 0                 # sensor noise

@@ -162,8 +162,9 @@ def test_recorded_compensation_cuts_pitch(recorded_pair, tmp_path):
 
 
 @pytest.mark.ros
-@pytest.mark.xfail(reason="the paper's factor 2 in pitch is not reached (achieved 1.36x over orbits 3-6 here; "
-                          "over 30 orbits in the plain loop see tests/physics/test_agena_simulate.py)", strict=False)
+@pytest.mark.xfail(reason="the paper's factor 2 in pitch is not reached (achieved 1.36x over orbits 3-6 here, "
+                          "within the switch-on transient; over 30 orbits in the plain loop see "
+                          "tests/physics/test_agena_simulate.py and docs/agena_compensation.md)", strict=False)
 def test_recorded_compensation_halves_pitch(recorded_pair):
     after, before = report.read_agena_bag(recorded_pair["compensation"]), report.read_agena_bag(recorded_pair["none"])
     assert report.measures(before)[0]["half_pp"][1] / report.measures(after)[0]["half_pp"][1] >= 2.0

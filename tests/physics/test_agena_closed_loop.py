@@ -39,8 +39,8 @@ def test_compensation_improves_pitch_most_and_roll_yaw_too(run500):
 
 @pytest.mark.slow
 @pytest.mark.xfail(reason="the paper's factor 2 in pitch half peak-to-peak is not reached with this "
-                          "environment model (achieved 1.85 at 500 nmi, 1.57 at 300 nmi over 30 orbits; "
-                          "docs/agena_equations.md)", strict=False)
+                          "environment model over orbits 3-30 (achieved 1.85 at 500 nmi, 1.57 at 300 nmi; the "
+                          "switch-on transient sets orbits 3-5: docs/agena_compensation.md)", strict=False)
 def test_compensation_halves_pitch(run500):
     r = run500
     assert r.before["half_pp"][1] / r.after["half_pp"][1] >= 2.0

@@ -63,19 +63,25 @@ def compensation_pair(request):
     none = s.with_overrides(controller={**s.raw["controller"], "type": "none"})
     after = report.history_of_run(simulate_agena(s), s)
     before = report.history_of_run(simulate_agena(none), none)
-    return alt, report.measures(after), report.measures(before)
+    sustained = report.measures(after, SUSTAINED)[0], report.measures(before, SUSTAINED)[0]
+    return alt, report.measures(after), report.measures(before), sustained
 
 
 CUT = {True: {300: 1.35, 500: 1.55}, False: {300: 1.3, 500: 1.3}}
 """Pitch cut asserted (achieved, 30 orbits: 1.48x at 300 nmi, 1.73x at 500 nmi; the library's own
 closed loop, torques at every stage: 1.57x and 1.85x; the paper: 2x or more)."""
 
+SUSTAINED = 6
+"""First orbit of the "sustained" window: the compensating moment is stepped on at the end of the
+data orbit (orbit 1) and excites the lightly damped 1.37 w0 mode (e-folding time 2.4 orbits), which
+sets the compensated half peak-to-peak over orbits 3-5 (docs/agena_compensation.md)."""
+
 
 @pytest.mark.slow
 def test_compensation_cuts_pitch_at_both_altitudes(compensation_pair):
     """Pitch half peak-to-peak cut at both altitudes; yaw does not grow.  Roll: within 10 % at
-    500 nmi (achieved: cut 1.26x); at 300 nmi it grows (achieved 16 % over 30 orbits: the next test)."""
-    alt, (after, last), (before, _) = compensation_pair
+    500 nmi (achieved: cut 1.26x); at 300 nmi it grows (achieved +19 % over 30 orbits: the last test)."""
+    alt, (after, last), (before, _), _ = compensation_pair
     assert last == (30 if FULL else 9)
     cut = before["half_pp"][:3] / after["half_pp"][:3]
     assert cut[1] > CUT[FULL][alt]
@@ -85,9 +91,26 @@ def test_compensation_cuts_pitch_at_both_altitudes(compensation_pair):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="not reached: 30 orbits give a pitch cut of 1.48x (300 nmi) and 1.73x (500 nmi), and "
-                          "roll grows 16 % at 300 nmi (the issue asks for 2x and roll within 10 %)", strict=False)
+@pytest.mark.skipif(not FULL, reason="the sustained window needs the 30-orbit run (SCSIM_FULL=1)")
+def test_sustained_pitch_cut_is_2x_at_both_altitudes(compensation_pair):
+    """Over orbits 6-30, once the switch-on transient of the moment commanded at the end of orbit 1
+    has decayed, the pitch half peak-to-peak is halved at both altitudes (achieved 2.14x at 300 nmi,
+    2.33x at 500 nmi; Eq. 23 on the true parameters: 2.22x and 2.56x), yaw does not grow; roll stays
+    within 10 % at 500 nmi (cut 1.26x) but not at 300 nmi (+19 %, the xfail below)."""
+    alt, _, _, (after, before) = compensation_pair
+    cut = before["half_pp"][:3] / after["half_pp"][:3]
+    assert cut[1] >= 2.0
+    assert cut[2] >= 1.0
+    if alt == 500:
+        assert cut[0] >= 1 / 1.1
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="not reached over orbits 3-30: pitch cut 1.48x (300 nmi) and 1.73x (500 nmi), roll +19 % "
+                          "at 300 nmi; the switch-on transient sets orbits 3-5, and at 300 nmi the noon-midnight "
+                          "orbit's drag needs a large m_z whose roll torque varies daily (docs/agena_compensation.md)",
+                   strict=False)
 def test_compensation_halves_pitch_and_keeps_roll(compensation_pair):
-    _, (after, _), (before, _) = compensation_pair
+    _, (after, _), (before, _), _ = compensation_pair
     cut = before["half_pp"][:3] / after["half_pp"][:3]
     assert cut[1] >= 2.0 and cut[0] >= 1 / 1.1
