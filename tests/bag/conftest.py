@@ -60,6 +60,15 @@ def sample_messages(n: int = 20) -> list[tuple[str, str, object, int]]:
     return out
 
 
+def rosbags_rihs01(type_name: str) -> str:
+    """The RIHS01 hash as rosbags computes it (sha256 of its own type-description JSON) from its
+    built-in Jazzy type definitions: an outside oracle, reading neither our code nor the .json files."""
+    from rosbags.typesys import Stores, get_typestore
+
+    pkg, *mid, name = type_name.split("/")
+    return get_typestore(Stores.ROS2_JAZZY).hash_rihs01(f"{pkg}/msg/{name}")
+
+
 def assert_same(ros_msg: object, other: object, path: str = "msg") -> None:
     """Field-by-field equality of an rclpy message and a rosbags-decoded one."""
     for name in ros_msg.get_fields_and_field_types():  # type: ignore[attr-defined]

@@ -7,8 +7,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from spacecraft_sim.bag.msgdefs import MessageDefinitionError, message_definition, share_dirs, type_hash
+
+from .conftest import rosbags_rihs01
 
 SHARE = Path(sys.prefix) / "share"
 SEP = "\n" + "=" * 80 + "\nMSG: "
@@ -113,13 +116,17 @@ def test_primitive_only_type_has_no_dependencies() -> None:
 
 
 @pytest.mark.parametrize("type_name", TYPES)
-def test_type_hash_matches_json(type_name: str) -> None:
+def test_type_hash_matches_rosbags_computation(type_name: str) -> None:
+    """Our hash (read from the installed .json) equals the one rosbags computes from its own Jazzy
+    type definitions, and the one it computes from the schema text we embed in the bag."""
     pkg, _, name = type_name.split("/")
-    doc = json.loads((SHARE / pkg / "msg" / f"{name}.json").read_text())
-    want = next(x["hash_string"] for x in doc["type_hashes"] if x["type_name"] == type_name)
+    want = rosbags_rihs01(type_name)
     assert want.startswith("RIHS01_") and len(want) == 7 + 64
     assert type_hash(type_name) == want
     assert type_hash(f"{pkg}/{name}") == want
+    from_schema = get_typestore(Stores.EMPTY)
+    from_schema.register(get_types_from_msg(message_definition(type_name), type_name))
+    assert from_schema.hash_rihs01(type_name) == want
 
 
 def test_missing_type_error_names_type_and_dirs() -> None:

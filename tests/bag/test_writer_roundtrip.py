@@ -22,10 +22,9 @@ from spacecraft_sim.bag import (
     message_definition,
     qos_profile_dict,
     read_messages,
-    type_hash,
 )
 
-from .conftest import assert_same
+from .conftest import assert_same, rosbags_rihs01
 
 SCENARIO = 'name: arrs_spinner\nseed: 000\ntorques: [gravity_gradient, magnetic]\nnote: "quoted" & #hash\n'
 
@@ -106,7 +105,7 @@ def test_rosbag2_reader_metadata(tmp_path: Path, messages) -> None:
         tm = entry["topic_metadata"]
         assert entry["message_count"] == counts[tm["name"]]
         assert tm["serialization_format"] == "cdr"
-        assert tm["type_description_hash"] == type_hash(tm["type"])
+        assert tm["type_description_hash"] == rosbags_rihs01(tm["type"])
         assert isinstance(tm["offered_qos_profiles"], list)  # v9: a sequence, not a string
         assert list(tm["offered_qos_profiles"][0]) == [
             "history",
@@ -133,7 +132,7 @@ def test_rosbag2_reader_metadata(tmp_path: Path, messages) -> None:
         assert [q.durability for q in att] == [QosDurability.TRANSIENT_LOCAL, QosDurability.VOLATILE]
         assert [q.history for q in att] == [QosHistory.KEEP_LAST, QosHistory.KEEP_ALL]
         assert att[0].depth == 10 and att[0].deadline.sec == 9223372036
-        assert conns["/odom"].digest == type_hash("nav_msgs/msg/Odometry")
+        assert conns["/odom"].digest == rosbags_rihs01("nav_msgs/msg/Odometry")
         assert sum(1 for _ in reader.messages()) == len(messages)
 
 
@@ -169,7 +168,7 @@ def test_mcap_layout_read_by_mcap_library(tmp_path: Path, messages) -> None:
         for ch in summary.channels.values():
             assert ch.message_encoding == "cdr"
             assert set(ch.metadata) == {"offered_qos_profiles", "topic_type_hash"}
-            assert ch.metadata["topic_type_hash"] == type_hash(summary.schemas[ch.schema_id].name)
+            assert ch.metadata["topic_type_hash"] == rosbags_rihs01(summary.schemas[ch.schema_id].name)
             assert ch.metadata["offered_qos_profiles"].startswith("- history: keep_last\n  depth: ")
         got = [
             (ch.topic, m.log_time, m.publish_time, m.sequence, m.data)
