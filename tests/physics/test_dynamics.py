@@ -14,7 +14,8 @@ ZERO = constant_torque([0.0, 0.0, 0.0])
 
 
 def test_torque_free_full_tensor_conserves_momentum_and_energy_over_45_minutes():
-    """Inertial angular momentum and energy conserved to 1e-9 relative over 45 min at 0.1 s."""
+    """Inertial angular momentum and energy conserved over 45 min at 0.1 s: RK4 achieves 4.8e-13
+    and 8e-15 relative."""
     inertia = ARRS_INERTIA.copy()
     inertia[0, 1] = inertia[1, 0] = 0.4
     inertia[0, 2] = inertia[2, 0] = -0.3
@@ -25,8 +26,8 @@ def test_torque_free_full_tensor_conserves_momentum_and_energy_over_45_minutes()
     for _ in range(27000):
         x = body.rk4_step(x, 0.1, ZERO)
     h1, e1 = body.angular_momentum_inertial(x), body.kinetic_energy(x)
-    assert np.linalg.norm(h1 - h0) / np.linalg.norm(h0) < 1e-9
-    assert abs(e1 - e0) / e0 < 1e-9
+    assert np.linalg.norm(h1 - h0) / np.linalg.norm(h0) < 5e-12
+    assert abs(e1 - e0) / e0 < 1e-13
 
 
 def test_axisymmetric_nutation_matches_closed_form():
@@ -49,8 +50,8 @@ def test_axisymmetric_nutation_matches_closed_form():
             spin_axis = quat.rotate(x[:4], [0, 1, 0])
             cone = np.arccos(np.clip(spin_axis @ h_hat, -1, 1))
             worst_cone = max(worst_cone, abs(cone - free.nutation_angle()))
-    assert worst_rate < 1e-10  # rad/s
-    assert worst_cone < 1e-3 * ARCSEC
+    assert worst_rate < 2e-11  # rad/s; measured: 1.9e-12
+    assert worst_cone < 3e-5 * ARCSEC  # measured: 2.7e-6 arcsec
     # The spin axis precesses about H at |H| / I_t: compare its azimuth after 600 s.
     e1 = np.cross(h_hat, [0, 0, 1.0])
     e1 /= np.linalg.norm(e1)
@@ -59,7 +60,7 @@ def test_axisymmetric_nutation_matches_closed_form():
     y1 = quat.rotate(x[:4], [0, 1, 0])
     az0, az1 = np.arctan2(y0 @ e2, y0 @ e1), np.arctan2(y1 @ e2, y1 @ e1)
     expected = quat.wrap_angle(az0 + free.precession_rate() * n * dt)
-    assert abs(quat.wrap_angle(az1 - expected)) < 0.01 * ARCSEC / np.sin(free.nutation_angle())
+    assert abs(quat.wrap_angle(az1 - expected)) < 2e-3 * ARCSEC / np.sin(free.nutation_angle())  # measured: 2.1e-4
 
 
 def test_constant_torque_about_spin_axis_spins_up_linearly():
@@ -67,7 +68,9 @@ def test_constant_torque_about_spin_axis_spins_up_linearly():
     x = state([1, 0, 0, 0], [0, 3 * RPM, 0])
     torque = np.array([0.0, 1e-5, 0.0])
     x = body.propagate(x, 100.0, 1000, constant_torque(torque))
-    assert x[5] == pytest.approx(3 * RPM + 1e-5 * 100.0 / ARRS_INERTIA[1, 1], rel=1e-12)
+    # the spin-up itself (1.1e-5 rad/s on 0.31), to the rounding of 1000 increments: measured 1.3e-9
+    assert x[5] - 3 * RPM == pytest.approx(1e-5 * 100.0 / ARRS_INERTIA[1, 1], rel=1e-8, abs=0)
+    assert x[4] == 0.0 and x[6] == 0.0
 
 
 @functools.cache

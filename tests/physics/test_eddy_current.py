@@ -102,9 +102,9 @@ def test_sphere_spin_decay_is_exponential(w_parallel):
     assert sol.success
     t = np.linspace(0.0, t_end, 9)
     w = sol.sol(t)
-    np.testing.assert_allclose(w[0], SPIN * np.exp(-t / tau), rtol=1e-9, atol=0)
-    np.testing.assert_allclose(w[1], 0.0, atol=1e-9 * SPIN)
-    np.testing.assert_allclose(w[2], w_parallel, rtol=1e-9, atol=1e-9 * SPIN)
+    np.testing.assert_allclose(w[0], SPIN * np.exp(-t / tau), rtol=1e-12, atol=0)  # measured: 7.2e-14
+    np.testing.assert_allclose(w[1], 0.0, rtol=0, atol=1e-15 * SPIN)  # measured: 0
+    np.testing.assert_allclose(w[2], w_parallel, rtol=0, atol=1e-15 * SPIN)  # measured: 0
 
 
 def test_thin_shell_solves_the_boundary_value_problem():

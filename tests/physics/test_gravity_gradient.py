@@ -159,6 +159,8 @@ def test_small_pitch_libration_frequency():
     crossings = t[k] - beta[k] * (t[k + 1] - t[k]) / (beta[k + 1] - beta[k])
     measured = np.mean(np.diff(crossings))
     assert len(crossings) >= 5
-    assert measured == pytest.approx(period, rel=1e-5)
-    # The amplitude is conserved (no dissipation in the gravity gradient).
-    assert np.max(np.abs(beta)) == pytest.approx(beta0, rel=1e-5)
+    # A pendulum in 2 beta of amplitude 2 beta0: T = T0 (1 + (2 beta0)^2 / 16 + O(beta0^4)).
+    assert measured == pytest.approx(period * (1.0 + beta0**2 / 4.0), rel=2e-9)  # measured: -1.5e-10
+    # The amplitude is conserved (no dissipation in the gravity gradient): the swings after the
+    # start (where beta = beta0 by construction) reach beta0 to the grid's sampling (2e-8).
+    assert np.max(np.abs(beta[t > period / 2])) == pytest.approx(beta0, rel=2e-7)  # measured: -3e-9

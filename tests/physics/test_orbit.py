@@ -41,8 +41,8 @@ def test_propagate_at_epoch_equals_elements_to_state():
     el = KeplerElements(9000e3, 0.3, 40 * DEG, 10 * DEG, 70 * DEG, 200 * DEG)
     r0, v0 = elements_to_state(el)
     r, v = propagate(el, 0.0)
-    np.testing.assert_allclose(r, r0, atol=1e-6)
-    np.testing.assert_allclose(v, v0, atol=1e-9)
+    np.testing.assert_allclose(r, r0, rtol=0, atol=2e-8)  # measured: 2.6e-9 m (1 ulp of 1.5e6 m)
+    np.testing.assert_allclose(v, v0, rtol=0, atol=1e-11)  # measured: 1.4e-12 m/s
     rs, vs = propagate(el, np.array([0.0, 1.0]))
     assert rs.shape == (2, 3) and vs.shape == (2, 3)
 
@@ -65,8 +65,8 @@ def test_period_returns_the_state():
     tp = period(el)
     assert tp == pytest.approx(2 * math.pi * math.sqrt(el.a**3 / MU_EARTH), rel=1e-15)
     r, v = propagate(el, np.array([0.0, tp, 10 * tp]))
-    assert np.max(np.linalg.norm(r - r[0], axis=1)) < 1e-3  # 1 mm after 10 revolutions
-    assert np.max(np.linalg.norm(v - v[0], axis=1)) < 1e-6
+    assert np.max(np.linalg.norm(r - r[0], axis=1)) < 2e-7  # measured: 1.6e-8 m after 10 revolutions
+    assert np.max(np.linalg.norm(v - v[0], axis=1)) < 2e-10  # measured: 1.6e-11 m/s
 
 
 def test_circular_speed_and_radius():

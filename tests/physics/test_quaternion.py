@@ -54,7 +54,7 @@ def test_kinematics_constant_rate_is_exact_rotation():
     q0 = quat.from_axis_angle([1, 1, 0], 0.7)
     sol = solve_ivp(lambda t, q: quat.derivative(q, w), (0, 10.0), q0, rtol=1e-12, atol=1e-14)
     expected = quat.multiply(q0, quat.from_axis_angle(w, np.linalg.norm(w) * 10.0))
-    assert np.allclose(sol.y[:, -1], expected, atol=1e-9)
+    np.testing.assert_allclose(sol.y[:, -1], expected, rtol=0, atol=2e-12)  # measured: 2.0e-13
 
 
 def test_wrap_angle():

@@ -63,7 +63,7 @@ def test_eq10_is_the_rate_of_eq7_and_eq9_inverts_it():
     h = 1e-6
     derivative = (te.length_law(phi + h, sigma0, theta) - te.length_law(phi - h, sigma0, theta)) / (2.0 * h)
     eq10 = te.length_rate(te.length_law(phi, sigma0, theta), theta)
-    np.testing.assert_allclose(derivative, eq10, rtol=1e-8)
+    np.testing.assert_allclose(derivative, eq10, rtol=3e-9)  # measured: 2.7e-10 (the difference's rounding)
     sigma = te.length_law(phi[1:], sigma0, theta)
     np.testing.assert_allclose(rate * te.time_to_length(sigma, sigma0, theta, rate), phi[1:], rtol=1e-14)
 
