@@ -65,7 +65,7 @@ def rosbags_rihs01(type_name: str) -> str:
     built-in Jazzy type definitions: an outside oracle, reading neither our code nor the .json files."""
     from rosbags.typesys import Stores, get_typestore
 
-    pkg, *mid, name = type_name.split("/")
+    pkg, *_, name = type_name.split("/")
     return get_typestore(Stores.ROS2_JAZZY).hash_rihs01(f"{pkg}/msg/{name}")
 
 
