@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
+from scipy.spatial.transform import Rotation
 
 from spacecraft_sim import quaternion as quat
 from spacecraft_sim.analysis import (
@@ -58,16 +59,17 @@ def _dev(runs, name):
 # --- 3-1-2 series ------------------------------------------------------------------------------
 
 
-def test_euler312_series_matches_scalar_function():
+def test_euler312_series_matches_scipy():
+    """The 3-1-2 angles (psi about Z, phi about the displaced x, theta about the displaced y: scipy's
+    intrinsic 'ZXY') of random attitudes, against scipy's Euler decomposition as the outside oracle."""
     rng = np.random.default_rng(0)
     q = rng.normal(size=(200, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     psi, phi, theta = euler312_series(q)
-    for k in range(len(q)):
-        p0, f0, t0 = quat.euler312_from_quaternion(q[k])
-        assert quat.wrap_angle(psi[k] - p0) == pytest.approx(0.0, abs=1e-12)
-        assert phi[k] == pytest.approx(f0, abs=1e-12)
-        assert quat.wrap_angle(theta[k] - t0) == pytest.approx(0.0, abs=1e-12)
+    want = Rotation.from_quat(q, scalar_first=True).as_euler("ZXY")
+    np.testing.assert_allclose(quat.wrap_angle(psi - want[:, 0]), 0.0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(phi, want[:, 1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(quat.wrap_angle(theta - want[:, 2]), 0.0, rtol=0, atol=1e-12)
 
 
 def test_unwrapping_follows_several_spin_turns():
@@ -76,7 +78,8 @@ def test_unwrapping_follows_several_spin_turns():
     psi_true = np.pi - 0.1 + 1e-3 * t  # crosses the +-pi cut at t = 100 s
     phi_true = np.radians(-8.2) + 0.01 * np.sin(0.377 * t)
     theta_true = 0.2 + SPIN * t
-    q = np.array([quat.quaternion_from_euler312(*a) for a in zip(psi_true, phi_true, theta_true)])
+    # the attitudes built by scipy (intrinsic Z, X, Y), not by our own inverse
+    q = Rotation.from_euler("ZXY", np.stack([psi_true, phi_true, theta_true], axis=1)).as_quat(scalar_first=True)
     psi, phi, theta = euler312_series(q)
     np.testing.assert_allclose(theta - theta[0], theta_true - theta_true[0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(psi - psi[0], psi_true - psi_true[0], rtol=0, atol=1e-12)
