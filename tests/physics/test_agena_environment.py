@@ -27,18 +27,18 @@ APEX = np.array([math.cos(BULGE_LAG), math.sin(BULGE_LAG), 0.0])
 
 def test_harris_priester_table_nodes_apex_and_antapex():
     # Montenbruck & Gill Table 3.8 at 300 km: 17.08 / 35.26 g/km^3
-    assert harris_priester_density(300e3, APEX, SUN) == pytest.approx(3.526e-11, rel=1e-12)
-    assert harris_priester_density(300e3, -APEX, SUN) == pytest.approx(1.708e-11, rel=1e-12)
+    assert harris_priester_density(300e3, APEX, SUN) == pytest.approx(3.526e-11, rel=1e-12, abs=0)
+    assert harris_priester_density(300e3, -APEX, SUN) == pytest.approx(1.708e-11, rel=1e-12, abs=0)
     # 90 deg from the apex: cos^n(45 deg) = 2^(-n/2)
     side = np.array([-math.sin(BULGE_LAG), math.cos(BULGE_LAG), 0.0])
     for n in (2.0, 6.0):
         blend = 1.708e-11 + (3.526e-11 - 1.708e-11) * 2.0 ** (-n / 2)
-        assert harris_priester_density(300e3, side, SUN, n) == pytest.approx(blend, rel=1e-12)
+        assert harris_priester_density(300e3, side, SUN, n) == pytest.approx(blend, rel=1e-12, abs=0)
 
 
 def test_harris_priester_is_exponential_between_nodes():
     """Halfway between 500 and 520 km the density is the geometric mean of the nodes."""
-    assert harris_priester_density(510e3, -APEX, SUN) == pytest.approx(math.sqrt(3.916e-13 * 2.819e-13), rel=1e-12)
+    assert harris_priester_density(510e3, -APEX, SUN) == pytest.approx(math.sqrt(3.916e-13 * 2.819e-13), rel=1e-12, abs=0)
     h = np.linspace(100e3, 1000e3, 4001)
     rho = harris_priester_density(h, -APEX, SUN)
     assert np.all(np.diff(rho) < 0)

@@ -16,8 +16,8 @@ KM = 1e3
 
 def test_density_at_500_km_is_the_table_value():
     """Vallado Table 8-4: 500 km base, rho0 = 6.967e-13 kg/m^3, H = 63.822 km."""
-    assert exponential_density(500 * KM) == pytest.approx(6.967e-13, rel=1e-12)
-    assert exponential_density(550 * KM) == pytest.approx(6.967e-13 * math.exp(-50 / 63.822), rel=1e-12)
+    assert exponential_density(500 * KM) == pytest.approx(6.967e-13, rel=1e-12, abs=0)
+    assert exponential_density(550 * KM) == pytest.approx(6.967e-13 * math.exp(-50 / 63.822), rel=1e-12, abs=0)
     assert isinstance(exponential_density(500 * KM), float)
 
 
@@ -34,7 +34,7 @@ def test_continuity_at_the_breakpoints():
     for (h0, rho0, scale), (h1, rho1, _) in itertools.pairwise(VALLADO_TABLE_8_4):
         below = exponential_density(h1 * KM - 1e-6)  # 1 um below the breakpoint
         steps[h1] = abs(below - rho1) / rho1
-        assert below == pytest.approx(rho0 * math.exp(-(h1 - h0) / scale), rel=1e-9)
+        assert below == pytest.approx(rho0 * math.exp(-(h1 - h0) / scale), rel=1e-9, abs=0)
     assert steps[25.0] < 1.4e-3
     assert max(v for k, v in steps.items() if k != 25.0) < 1e-4
 
