@@ -57,7 +57,7 @@ def test_plate_behind_the_centre_of_mass_is_a_weathervane():
     for alpha in (2 * DEG, 10 * DEG, -5 * DEG):
         e_v = np.array([math.sin(alpha), -math.cos(alpha), 0.0])
         F, T = aerodynamic_force_torque(-V_500 * e_v, RHO_500, m)
-        assert F == pytest.approx(-Q_500 * A * math.cos(alpha) * e_v, rel=1e-12)  # drag along the flow
+        assert F == pytest.approx(-Q_500 * A * math.cos(alpha) * e_v, rel=1e-12, abs=1e-25)  # drag along the flow
         assert T == pytest.approx([0, 0, Q_500 * A * d * math.sin(alpha) * math.cos(alpha)], rel=1e-12, abs=1e-25)
         assert T[2] * alpha > 0  # restoring
         # turning the body by +T_z's sense reduces the angle between -y and the velocity
@@ -73,8 +73,8 @@ def test_flat_plate_drag_is_absorbing_whatever_its_optics():
     F, T = aerodynamic_force_torque(-V_500 * e_v, RHO_500, m)
     q = 0.5 * 2.4 * RHO_500 * V_500**2
     F_expect = -q * 0.06 * e_v[2] * e_v
-    assert F == pytest.approx(F_expect, rel=1e-12)
-    assert T == pytest.approx(np.cross([0.1, 0.2, -0.3], F_expect), rel=1e-12)
+    assert F == pytest.approx(F_expect, rel=1e-12, abs=1e-25)
+    assert T == pytest.approx(np.cross([0.1, 0.2, -0.3], F_expect), rel=1e-12, abs=1e-25)
 
 
 @pytest.mark.slow
@@ -187,6 +187,6 @@ def test_fast_mode_table_over_angles_of_attack():
         errs.append(np.linalg.norm(table(u, RHO_500) - aerodynamic_torque(u, RHO_500, m)))
     assert max(errs) < 5e-3 * peak
     u = flow(9 * DEG, 0.3)
-    assert table(u, RHO_500) == pytest.approx(aerodynamic_torque(u, RHO_500, m), rel=1e-12)
+    assert table(u, RHO_500) == pytest.approx(aerodynamic_torque(u, RHO_500, m), rel=1e-12, abs=1e-25)
     assert table.table.outside == 1
     assert np.all(table(np.zeros(3), RHO_500) == 0.0)
