@@ -47,7 +47,8 @@ def test_bag_holds_one_message_per_step_and_equals_the_plain_loop(tmp_path, layo
 
 @pytest.mark.ros
 def test_untorqued_run_conserves_momentum_in_the_bag(tmp_path):
-    """No torque source: the recorded attitude/rates keep H (inertial) and energy to 1e-9."""
+    """No torque source: the recorded attitude/rates keep H (inertial) to 1e-10 and energy to 1e-14
+    (RK4 at 0.1 s over 120 s: measured 1.4e-11 and 2e-16, the plain loop's to the bit)."""
     import yaml
 
     path = short_scenario(tmp_path, "120 s")
@@ -65,8 +66,8 @@ def test_untorqued_run_conserves_momentum_in_the_bag(tmp_path):
     h = np.array([quat.rotate(qi, inertia @ wi) for qi, wi in zip(q, w)])
     e = 0.5 * np.einsum("ni,ij,nj->n", w, inertia, w)
     assert len(h) == 1201
-    assert np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0]) < 1e-9
-    assert np.max(np.abs(e - e[0])) / e[0] < 1e-9
+    assert np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0]) < 1e-10
+    assert np.max(np.abs(e - e[0])) / e[0] < 1e-14  # ~1 ulp achieved; rounding may walk to a few
 
 
 @pytest.mark.ros
