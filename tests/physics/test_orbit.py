@@ -54,10 +54,13 @@ def test_energy_and_angular_momentum_conserved(e):
     r, v = propagate(el, t)
     energy = 0.5 * np.sum(v * v, axis=1) - MU_EARTH / np.linalg.norm(r, axis=1)
     h = np.cross(r, v)
-    assert np.max(np.abs(energy - (-MU_EARTH / (2 * el.a)))) < 1e-12 * MU_EARTH / (2 * el.a)
-    assert np.max(np.linalg.norm(h - h[0], axis=1)) < 1e-12 * np.linalg.norm(h[0])
+    # measured: energy 0.9-5.8e-15 relative up to e = 0.7, 1.7e-13 at e = 0.95 (v^2/2 - mu/r cancels
+    # at perigee); momentum <= 2.7e-15; |h| against sqrt(mu p) <= 4.6e-16
+    energy_tol = 2e-12 if e > 0.9 else 6e-14
+    assert np.max(np.abs(energy - (-MU_EARTH / (2 * el.a)))) < energy_tol * MU_EARTH / (2 * el.a)
+    assert np.max(np.linalg.norm(h - h[0], axis=1)) < 3e-14 * np.linalg.norm(h[0])
     # h = sqrt(mu p)
-    assert abs(np.linalg.norm(h[0]) - math.sqrt(MU_EARTH * el.a * (1 - e * e))) < 1e-12 * np.linalg.norm(h[0])
+    assert abs(np.linalg.norm(h[0]) - math.sqrt(MU_EARTH * el.a * (1 - e * e))) < 5e-15 * np.linalg.norm(h[0])
 
 
 def test_period_returns_the_state():
