@@ -46,7 +46,7 @@ def test_monotonic_decrease_and_local_scale_height():
     # inside a band d(ln rho)/dh = -1/H
     hh = np.array([501.0, 503.0]) * KM
     slope = np.diff(np.log(exponential_density(hh)))[0] / np.diff(hh)[0]
-    assert slope == pytest.approx(-1 / (63.822 * KM), rel=1e-9)
+    assert slope == pytest.approx(-1 / (63.822 * KM), rel=1e-12, abs=0)  # measured: 4.4e-14
 
 
 def test_air_velocity_equatorial_prograde_orbit():

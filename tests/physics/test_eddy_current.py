@@ -418,7 +418,7 @@ def test_printed_p3_is_three_times_p1(length, width, l1_fraction, h, d):
         SIGMA_ALUMINIUM_20C, 1e-3, length, width, l1_fraction * length, 1e-3, h, d
     )
     scale = SIGMA_ALUMINIUM_20C * 1e-3 * max(length, width) ** 5
-    assert p3 == pytest.approx(3.0 * p1, rel=1e-9, abs=1e-12 * scale)
+    assert p3 == pytest.approx(3.0 * p1, rel=1e-12, abs=1e-15 * scale)  # measured: ~1e-16
     assert PAPER_P[2] / PAPER_P[0] == pytest.approx(3.0, abs=1e-3)
 
 

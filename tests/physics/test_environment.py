@@ -60,7 +60,7 @@ def test_tt_minus_utc_in_2026():
     t = np.array([0.0, 86400.0])
     tt1, tt2 = e.jd_tt(t)
     u1, u2 = e.jd_utc(t)
-    np.testing.assert_allclose(((tt1 - u1) + (tt2 - u2)) * 86400.0, 69.184, atol=1e-6)
+    np.testing.assert_allclose(((tt1 - u1) + (tt2 - u2)) * 86400.0, 69.184, rtol=0, atol=1e-10)  # measured: 1.2e-11 s
 
 
 def test_leap_second_is_an_elapsed_second():
