@@ -117,7 +117,10 @@ def test_papers_panel_closed_form_eq_6_to_8():
     for el, az in [(0.3, 0.1), (0.8, 2.0), (1.2, -0.7)]:
         a0, b0, c0 = sun(el, az)
         m_plus = np.array([-c0 * b0 * L2 * S, 0.0, a0 * b0 * L2 * S])
-        assert solar_pressure_torque(sun(el, az), P_PAPER, m) == pytest.approx(P_PAPER * (1 - eps0) * m_plus, rel=1e-12)
+        # abs: 1e-14 of the 1.5e-6 N m torque, for its zero y component (approx's default abs=1e-12
+        # would make rel=1e-12 a 7e-6 tolerance here)
+        want = P_PAPER * (1 - eps0) * m_plus
+        assert solar_pressure_torque(sun(el, az), P_PAPER, m) == pytest.approx(want, rel=1e-12, abs=1e-20)
 
 
 @pytest.mark.parametrize("yc", [0.0, -0.4, 0.25])
