@@ -97,13 +97,14 @@ def test_free_body_conserves_momentum_and_dissipates_by_damping():
 
 @pytest.mark.parametrize("craft", [table1_agena_a(), circular(table2_typical(300))], ids=["table1", "table2"])
 def test_undisturbed_circular_orbit_stays_at_rest(craft):
-    """Body on the orbit axes, gimbals at null, Eq. (13) commands: no motion (< 1e-9 deg, 30 orbits)."""
+    """Body on the orbit axes, gimbals at null, Eq. (13) commands: no motion (< 1e-13 deg, 30 orbits;
+    achieved: 0 and 3e-15 deg, rounding)."""
     plant = AgenaPlant(craft)
     h = 20.0
     n = math.ceil(30 * craft.orbit.period / h)
     _, xs = plant.propagate(0.0, plant.nominal_state(), h, n, every=50)
-    assert np.degrees(np.abs(plant.angles(xs)).max()) < 1e-9
-    assert np.degrees(np.abs(xs[:, 7:]).max()) < 1e-9
+    assert np.degrees(np.abs(plant.angles(xs)).max()) < 1e-13
+    assert np.degrees(np.abs(xs[:, 7:]).max()) < 1e-13
 
 
 def test_eccentric_orbit_frame_rate_is_eq8():

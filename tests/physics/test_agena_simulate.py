@@ -26,12 +26,12 @@ def _typical(alt: int, **top):
 
 def test_undisturbed_circular_orbit_stays_at_rest_for_30_orbits():
     """Eq. (13) commands, principal axes, e = 0, no torque but gravity gradient: the nominal state is
-    an equilibrium; 30 orbits at 5 s stay within 1e-9 deg (achieved: rounding, ~1e-12 deg)."""
+    an equilibrium; 30 orbits at 5 s stay within 1e-13 deg (achieved: rounding, 3e-15 deg)."""
     s = _typical(300, orbits=30, torques=OFF, controller={"type": "none"},
                  orbit={**_typical(300).raw["orbit"], "eccentricity": 0.0})
     run = simulate_agena(s, every=100)
     assert run.t[-1] >= 30 * s.period - s.step
-    assert np.degrees(np.abs(run.angles())).max() < 1e-9
+    assert np.degrees(np.abs(run.angles())).max() < 1e-13
 
 
 @pytest.mark.slow
