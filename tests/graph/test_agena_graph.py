@@ -109,7 +109,7 @@ def test_graph_equals_the_plain_loop_to_the_bit(tmp_path):
 @pytest.mark.ros
 def test_undisturbed_circular_orbit_stays_at_rest(tmp_path):
     """No disturbance torque, e = 0, the Eq. (13) commands: 3 orbits in the graph stay on the orbit
-    axes with the gimbals at null to < 1e-9 deg (achieved: ~1e-12 deg, rounding)."""
+    axes with the gimbals at null to < 1e-13 deg (achieved: 0, the plain loop 3e-15 deg over 30 orbits)."""
     path = _scenario(tmp_path, orbits=3, orbit__eccentricity=0.0, controller={"type": "none"},
                      torques={"aerodynamic": False, "solar_series": False, "residual_magnetic": False})
     bag = tmp_path / "bag"
@@ -117,7 +117,7 @@ def test_undisturbed_circular_orbit_stays_at_rest(tmp_path):
     assert res.returncode == 0, res.stderr + res.stdout
     h = report.read_agena_bag(bag)
     assert len(h.t) == load(path).steps + 1
-    assert np.degrees(np.abs(h.angles())).max() < 1e-9
+    assert np.degrees(np.abs(h.angles())).max() < 1e-13
 
 
 SHORT = dict(orbits=9, controller__data_start=3, controller__horizon_orbits=5)
