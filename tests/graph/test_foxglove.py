@@ -271,7 +271,7 @@ def test_the_layout_s_312_angles_are_the_project_s():
     qs = [normalize(q) for q in rng.normal(size=(200, 4))] + [np.array([1.0, 0, 0, 0])]
     got = _run_script_block("euler312", "euler312(c[0], c[1], c[2], c[3])", [list(map(float, q)) for q in qs])
     want = np.degrees([euler312_from_quaternion(q) for q in qs])
-    assert np.max(np.abs(got - want)) < 1e-9  # degrees
+    assert np.max(np.abs(got - want)) < 5e-13  # degrees; measured: 2.8e-14
 
 
 def test_the_layout_s_spin_axis_error_is_the_angle_to_the_orbit_normal():
@@ -287,4 +287,4 @@ def test_the_layout_s_spin_axis_error_is_the_angle_to_the_orbit_normal():
         want.append(np.degrees(np.arccos(np.clip(axis @ h / np.linalg.norm(h), -1, 1))))
         cases.append([*map(float, q), *map(float, r), *map(float, v)])
     got = _run_script_block("axis_error", "axisError(c[0], c[1], c[2], c[3], orbitNormal(...c.slice(4)))", cases)
-    assert np.max(np.abs(got - np.array(want))) < 1e-7  # degrees
+    assert np.max(np.abs(got - np.array(want))) < 5e-12  # degrees; measured: 2.5e-13
