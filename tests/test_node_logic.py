@@ -77,6 +77,32 @@ def test_recorder_acknowledges_the_last_step_at_once() -> None:
     assert log == [("flush", None), ("ack", 300)]
 
 
+def _cdr_stamped(t_ns: int) -> bytes:
+    v = Vector3Stamped()
+    v.header.stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+    return serialize_message(v)
+
+
+def test_recorder_acknowledges_the_slowest_lock_step_topic_and_finishes_when_all_are_in() -> None:
+    """With several lock-step topics a step is acknowledged once every one of them has it (the
+    least of their latest stamps); the bag is finished when every topic reached its final stamp."""
+    rec, log = _recorder(ack_every=1, end_ns=200)
+    written: list[tuple[str, int]] = []
+    rec.writer.write = lambda topic, data, t: written.append((topic, t))
+    rec.windows, rec.finished = None, False
+    rec.lockstep = ["/a", "/b"]
+    rec.last = {"/a": -1, "/b": -1, "/c": -1}
+    rec.counts = dict.fromkeys(rec.last, 0)
+    rec.final = {"/a": 200, "/b": 200, "/c": 100}
+    for topic, t in [("/a", 0), ("/a", 100), ("/b", 0), ("/c", 0), ("/a", 200), ("/b", 100), ("/c", 100)]:
+        rec._on_message(topic, _cdr_stamped(t))
+    assert [x for x in log if x[0] == "ack"] == [("ack", 0), ("ack", 100)]  # /b lags: 100, not 200
+    assert not rec.finished
+    rec._on_message("/b", _cdr_stamped(200))
+    assert log[-1] == ("ack", 200) and rec.finished
+    assert written[-1] == ("/b", 200) and rec.counts == {"/a": 3, "/b": 3, "/c": 2}
+
+
 # --- the plant's gating and timeouts ---------------------------------------------------------
 
 
