@@ -1,5 +1,7 @@
 """Rigid body: conservation laws and the closed-form torque-free axisymmetric motion."""
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -12,7 +14,8 @@ ZERO = constant_torque([0.0, 0.0, 0.0])
 
 
 def test_torque_free_full_tensor_conserves_momentum_and_energy_over_45_minutes():
-    """Inertial angular momentum and energy conserved to 1e-9 relative over 45 min at 0.1 s."""
+    """Inertial angular momentum and energy conserved over 45 min at 0.1 s: RK4 achieves 4.8e-13
+    and 8e-15 relative."""
     inertia = ARRS_INERTIA.copy()
     inertia[0, 1] = inertia[1, 0] = 0.4
     inertia[0, 2] = inertia[2, 0] = -0.3
@@ -23,8 +26,8 @@ def test_torque_free_full_tensor_conserves_momentum_and_energy_over_45_minutes()
     for _ in range(27000):
         x = body.rk4_step(x, 0.1, ZERO)
     h1, e1 = body.angular_momentum_inertial(x), body.kinetic_energy(x)
-    assert np.linalg.norm(h1 - h0) / np.linalg.norm(h0) < 1e-9
-    assert abs(e1 - e0) / e0 < 1e-9
+    assert np.linalg.norm(h1 - h0) / np.linalg.norm(h0) < 5e-12
+    assert abs(e1 - e0) / e0 < 1e-13
 
 
 def test_axisymmetric_nutation_matches_closed_form():
@@ -47,8 +50,8 @@ def test_axisymmetric_nutation_matches_closed_form():
             spin_axis = quat.rotate(x[:4], [0, 1, 0])
             cone = np.arccos(np.clip(spin_axis @ h_hat, -1, 1))
             worst_cone = max(worst_cone, abs(cone - free.nutation_angle()))
-    assert worst_rate < 1e-10  # rad/s
-    assert worst_cone < 1e-3 * ARCSEC
+    assert worst_rate < 2e-11  # rad/s; measured: 1.9e-12
+    assert worst_cone < 3e-5 * ARCSEC  # measured: 2.7e-6 arcsec
     # The spin axis precesses about H at |H| / I_t: compare its azimuth after 600 s.
     e1 = np.cross(h_hat, [0, 0, 1.0])
     e1 /= np.linalg.norm(e1)
@@ -57,7 +60,7 @@ def test_axisymmetric_nutation_matches_closed_form():
     y1 = quat.rotate(x[:4], [0, 1, 0])
     az0, az1 = np.arctan2(y0 @ e2, y0 @ e1), np.arctan2(y1 @ e2, y1 @ e1)
     expected = quat.wrap_angle(az0 + free.precession_rate() * n * dt)
-    assert abs(quat.wrap_angle(az1 - expected)) < 0.01 * ARCSEC / np.sin(free.nutation_angle())
+    assert abs(quat.wrap_angle(az1 - expected)) < 2e-3 * ARCSEC / np.sin(free.nutation_angle())  # measured: 2.1e-4
 
 
 def test_constant_torque_about_spin_axis_spins_up_linearly():
@@ -65,13 +68,49 @@ def test_constant_torque_about_spin_axis_spins_up_linearly():
     x = state([1, 0, 0, 0], [0, 3 * RPM, 0])
     torque = np.array([0.0, 1e-5, 0.0])
     x = body.propagate(x, 100.0, 1000, constant_torque(torque))
-    assert x[5] == pytest.approx(3 * RPM + 1e-5 * 100.0 / ARRS_INERTIA[1, 1], rel=1e-12)
+    # the spin-up itself (1.1e-5 rad/s on 0.31), to the rounding of 1000 increments: measured 1.3e-9
+    assert x[5] - 3 * RPM == pytest.approx(1e-5 * 100.0 / ARRS_INERTIA[1, 1], rel=1e-8, abs=0)
+    assert x[4] == 0.0 and x[6] == 0.0
+
+
+@functools.cache
+def _continuous_law_reference() -> np.ndarray:
+    return RigidBody(ARRS_INERTIA).propagate(LOCKSTEP_X0, 20.0, 2000, _inertial_torque)
+
+
+def _inertial_torque(_s: float, q: np.ndarray) -> np.ndarray:
+    return quat.rotate_inverse(q, np.array([1e-3, 0.0, 2e-3]))
+
+
+LOCKSTEP_X0 = state(quat.from_axis_angle([1, 0, 0], 0.3), [0.01, 3 * RPM, 0.004])
+
+
+def _lockstep_error(kind: str, exchange: float) -> float:
+    """A torque fixed in inertial space (so state dependent in the spinning body) exchanged every
+    ``exchange`` s and held by ``kind`` between exchanges, against the same torque evaluated at every
+    RK4 stage (the continuous law): the largest body-rate error after 20 s."""
+    from spacecraft_sim.dynamics import torque_hold
+
+    body = RigidBody(ARRS_INERTIA)
+    x, previous = LOCKSTEP_X0, None
+    for _ in range(round(20.0 / exchange)):
+        current = (_inertial_torque(0.0, x[:4]), x[:4])
+        x = body.propagate(x, exchange, 4, torque_hold(kind, previous, current, exchange))
+        previous = current
+    return float(np.max(np.abs(x[4:] - _continuous_law_reference()[4:])))
 
 
 def test_linear_hold_is_second_order():
-    """Extrapolating the torque linearly across a step halves the error order of the coupling."""
-    previous, current = np.array([0.0, 1.0, 0.0]), np.array([0.0, 2.0, 0.0])
-    fn = linear_torque(previous, current, 0.5)
+    """The body-frame linear hold (extrapolated from the last two exchanges) converges to the
+    continuous law at order 2: the error falls ~4x per halving of the exchange step (measured
+    order 2.06, 2.03); the zero-order hold, for contrast, at order 1 (~2x)."""
+    linear = [_lockstep_error("linear", h) for h in (0.5, 0.25, 0.125)]
+    order = np.log2(np.array(linear[:-1]) / np.array(linear[1:]))
+    assert order == pytest.approx([2.0, 2.0], abs=0.15), order
+    zoh = [_lockstep_error("zoh", h) for h in (0.5, 0.25)]
+    assert np.log2(zoh[0] / zoh[1]) == pytest.approx(1.0, abs=0.1)
+    # the extrapolation itself: T(s) = T_k + (T_k - T_k-1) s / dt
+    fn = linear_torque([0.0, 1.0, 0.0], [0.0, 2.0, 0.0], 0.5)
     assert np.allclose(fn(0.25, None), [0.0, 2.5, 0.0])
 
 

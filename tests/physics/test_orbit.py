@@ -41,8 +41,8 @@ def test_propagate_at_epoch_equals_elements_to_state():
     el = KeplerElements(9000e3, 0.3, 40 * DEG, 10 * DEG, 70 * DEG, 200 * DEG)
     r0, v0 = elements_to_state(el)
     r, v = propagate(el, 0.0)
-    np.testing.assert_allclose(r, r0, atol=1e-6)
-    np.testing.assert_allclose(v, v0, atol=1e-9)
+    np.testing.assert_allclose(r, r0, rtol=0, atol=2e-8)  # measured: 2.6e-9 m (1 ulp of 1.5e6 m)
+    np.testing.assert_allclose(v, v0, rtol=0, atol=1e-11)  # measured: 1.4e-12 m/s
     rs, vs = propagate(el, np.array([0.0, 1.0]))
     assert rs.shape == (2, 3) and vs.shape == (2, 3)
 
@@ -54,10 +54,13 @@ def test_energy_and_angular_momentum_conserved(e):
     r, v = propagate(el, t)
     energy = 0.5 * np.sum(v * v, axis=1) - MU_EARTH / np.linalg.norm(r, axis=1)
     h = np.cross(r, v)
-    assert np.max(np.abs(energy - (-MU_EARTH / (2 * el.a)))) < 1e-12 * MU_EARTH / (2 * el.a)
-    assert np.max(np.linalg.norm(h - h[0], axis=1)) < 1e-12 * np.linalg.norm(h[0])
+    # measured: energy 0.9-5.8e-15 relative up to e = 0.7, 1.7e-13 at e = 0.95 (v^2/2 - mu/r cancels
+    # at perigee); momentum <= 2.7e-15; |h| against sqrt(mu p) <= 4.6e-16
+    energy_tol = 2e-12 if e > 0.9 else 6e-14
+    assert np.max(np.abs(energy - (-MU_EARTH / (2 * el.a)))) < energy_tol * MU_EARTH / (2 * el.a)
+    assert np.max(np.linalg.norm(h - h[0], axis=1)) < 3e-14 * np.linalg.norm(h[0])
     # h = sqrt(mu p)
-    assert abs(np.linalg.norm(h[0]) - math.sqrt(MU_EARTH * el.a * (1 - e * e))) < 1e-12 * np.linalg.norm(h[0])
+    assert abs(np.linalg.norm(h[0]) - math.sqrt(MU_EARTH * el.a * (1 - e * e))) < 5e-15 * np.linalg.norm(h[0])
 
 
 def test_period_returns_the_state():
@@ -65,8 +68,8 @@ def test_period_returns_the_state():
     tp = period(el)
     assert tp == pytest.approx(2 * math.pi * math.sqrt(el.a**3 / MU_EARTH), rel=1e-15)
     r, v = propagate(el, np.array([0.0, tp, 10 * tp]))
-    assert np.max(np.linalg.norm(r - r[0], axis=1)) < 1e-3  # 1 mm after 10 revolutions
-    assert np.max(np.linalg.norm(v - v[0], axis=1)) < 1e-6
+    assert np.max(np.linalg.norm(r - r[0], axis=1)) < 2e-7  # measured: 1.6e-8 m after 10 revolutions
+    assert np.max(np.linalg.norm(v - v[0], axis=1)) < 2e-10  # measured: 1.6e-11 m/s
 
 
 def test_circular_speed_and_radius():

@@ -80,8 +80,8 @@ def test_flat_plate_gets_the_textbook_force_and_torque(optics):
         assert F == pytest.approx(F_expect, rel=1e-12, abs=1e-24)
         assert T == pytest.approx(np.cross(r, F_expect), rel=1e-12, abs=1e-24)
         Ff, Tf = facet_force_torque(plate, s, P_PAPER, n_facets=2000)
-        assert Ff == pytest.approx(F_expect, rel=1e-9)
-        assert Tf == pytest.approx(np.cross(r, F_expect), rel=1e-9)
+        assert Ff == pytest.approx(F_expect, rel=5e-13, abs=0)  # measured: 5.2e-14 (worst component)
+        assert Tf == pytest.approx(np.cross(r, F_expect), rel=5e-13, abs=0)  # (approx's default abs=1e-12 is 1e-5 of 1e-7 N)
         # one-sided: nothing from behind
         assert np.all(solar_pressure_torque(-s, P_PAPER, plate) == 0.0)
 
@@ -117,7 +117,10 @@ def test_papers_panel_closed_form_eq_6_to_8():
     for el, az in [(0.3, 0.1), (0.8, 2.0), (1.2, -0.7)]:
         a0, b0, c0 = sun(el, az)
         m_plus = np.array([-c0 * b0 * L2 * S, 0.0, a0 * b0 * L2 * S])
-        assert solar_pressure_torque(sun(el, az), P_PAPER, m) == pytest.approx(P_PAPER * (1 - eps0) * m_plus, rel=1e-12)
+        # abs: 1e-14 of the 1.5e-6 N m torque, for its zero y component (approx's default abs=1e-12
+        # would make rel=1e-12 a 7e-6 tolerance here)
+        want = P_PAPER * (1 - eps0) * m_plus
+        assert solar_pressure_torque(sun(el, az), P_PAPER, m) == pytest.approx(want, rel=1e-12, abs=1e-20)
 
 
 @pytest.mark.parametrize("yc", [0.0, -0.4, 0.25])
