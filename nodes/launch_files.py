@@ -89,7 +89,8 @@ def write_graph(specs: list[NodeSpec], scenario: Scenario, out: Path, profile: s
         params_file(out / f"{spec.name}.yaml", spec.name, spec.params)
         lines.append(f"{shlex.quote(sys.executable)} -m spacecraft_sim_nodes.cli node {spec.module} "
                      f'--ros-args --params-file "$here/{spec.name}.yaml" & pids+=($!)')
-    params_file(out / f"{EXTERNAL_CONTROLLER}.yaml", EXTERNAL_CONTROLLER, external_controller_params(scenario))
+    if getattr(scenario, "kind", "") != "tether":  # the tether's controller reads its scenario (tether.md)
+        params_file(out / f"{EXTERNAL_CONTROLLER}.yaml", EXTERNAL_CONTROLLER, external_controller_params(scenario))
     lines += ['status=0', 'for p in "${pids[@]}"; do wait "$p" || status=$?; done', 'exit "$status"', ""]
     script = out / "launch.sh"
     script.write_text("\n".join(lines))

@@ -69,3 +69,21 @@ def test_bad_domain_id_is_one_error_and_leaves_no_lock_file(tmp_path, value):
 
     valid = {f"{d}.lock" for d in range(0, 233)}
     assert not [p.name for p in LEASES.glob("*.lock") if p.name not in valid]  # no lease of a refused id
+
+
+def test_graph_out_writes_every_kind(tmp_path):
+    """``graph --out`` for each graph family: one params file per node the launch script starts, and
+    the external controller's configuration where the contract has one (the tether's controller
+    reads its scenario, msgs_doc/topics/tether.md)."""
+    import re
+
+    root = Path(__file__).resolve().parents[1]
+    for name, external in (("tether", False), ("agena_a", True), ("arrs", True)):
+        out = tmp_path / name
+        res = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "graph", str(root / "scenarios" / f"{name}.yaml"),
+                              "--out", str(out), "--bag", str(tmp_path / f"{name}-bag")],
+                             capture_output=True, text=True, timeout=120)
+        assert res.returncode == 0, res.stderr
+        started = re.findall(r'--params-file "\$here/(\w+)\.yaml"', (out / "launch.sh").read_text())
+        assert started and all((out / f"{n}.yaml").is_file() for n in started), name
+        assert (out / "external_controller.yaml").is_file() == external, name
