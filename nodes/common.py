@@ -10,11 +10,11 @@ from typing import Any
 import numpy as np
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from spacecraft_sim.bag.qos import qos_profile_dict
-
-from spacecraft_sim import contract
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from rosgraph_msgs.msg import Clock
+
+from spacecraft_sim import contract
+from spacecraft_sim.bag.qos import qos_profile_dict
 
 DEPTH = 200
 """History depth of every data topic.  The plant runs at most ``RECORDER_WINDOW`` steps ahead of

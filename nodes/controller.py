@@ -20,11 +20,10 @@ from typing import Any
 from geometry_msgs.msg import Vector3Stamped
 from sensor_msgs.msg import Imu, MagneticField
 
+from spacecraft_sim import contract
 from spacecraft_sim.control.from_scenario import build_controller
 from spacecraft_sim.scenario import load, loads
 from spacecraft_sim.sensors.registry import steps_between_samples
-
-from spacecraft_sim import contract
 
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node

@@ -15,13 +15,12 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, MagneticField
-
-from spacecraft_sim.constants import MU_EARTH, SOLAR_CONSTANT
-from spacecraft_sim.environment import EnvironmentBatches, EnvironmentModel, HalfStepEnvironment
-from spacecraft_sim.window import ENV_COLUMNS, env_rows
 from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim import contract
+from spacecraft_sim.constants import MU_EARTH, SOLAR_CONSTANT
+from spacecraft_sim.environment import EnvironmentBatches, EnvironmentModel, HalfStepEnvironment
+from spacecraft_sim.window import ENV_COLUMNS, env_rows
 
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns
 from .main import run_node

@@ -23,10 +23,9 @@ from nav_msgs.msg import Odometry
 from rclpy.duration import Duration
 from sensor_msgs.msg import PointCloud2
 
+from spacecraft_sim import contract
 from spacecraft_sim.determination.stream import TransitStream, build_filter, odometry_covariances
 from spacecraft_sim.scenario import load, loads
-
-from spacecraft_sim import contract
 
 from .common import DATA_QOS, SimNode, set_quat, set_stamp, set_vec, stamp_ns
 from .main import run_node

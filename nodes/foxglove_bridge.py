@@ -39,9 +39,8 @@ from typing import Any
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
-from spacecraft_sim.bag.msgdefs import message_definition, normalize_type_name
-
 from spacecraft_sim import contract
+from spacecraft_sim.bag.msgdefs import message_definition, normalize_type_name
 
 from .common import SimNode, message_class
 from .main import run_node

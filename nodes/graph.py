@@ -10,12 +10,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from spacecraft_sim import contract
 from spacecraft_sim.initial import initial_state
 from spacecraft_sim.scenario import Scenario
 from spacecraft_sim.sensors.registry import sensor_params, steps_between_samples
 from spacecraft_sim.torques import source_params
 
-from spacecraft_sim import contract
 
 @dataclass
 class NodeSpec:

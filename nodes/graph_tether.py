@@ -4,9 +4,8 @@ nodes: the station's circular orbit is the plant's own frame (``msgs_doc/topics/
 
 from __future__ import annotations
 
-from spacecraft_sim.scenario_tether import TetherScenario
-
 from spacecraft_sim import contract
+from spacecraft_sim.scenario_tether import TetherScenario
 
 from .graph import NodeSpec
 

@@ -19,13 +19,11 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
-
 from sensor_msgs.msg import MagneticField
 
+from spacecraft_sim import contract
 from spacecraft_sim.dynamics import HOLDS
 from spacecraft_sim.plant import HELD_INPUT_SOURCES, HeldDipole, Plant, exchanged_sources, sum_torques
-
-from spacecraft_sim import contract
 
 from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node

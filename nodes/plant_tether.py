@@ -18,10 +18,9 @@ from typing import Any
 from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 
+from spacecraft_sim import contract
 from spacecraft_sim.scenario import loads
 from spacecraft_sim.tether_plant import TetherPlant
-
-from spacecraft_sim import contract
 
 from .common import DATA_QOS, PlantBase, set_stamp, stamp_ns
 from .main import run_node

@@ -20,14 +20,12 @@ from typing import Any
 import numpy as np
 from std_msgs.msg import Float64MultiArray
 
-from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
-
 from spacecraft_sim import contract
+from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
 from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class
 from .main import run_node
 from .windows import pack, unpack
-
 
 DEFAULTS: dict[str, Any] = {
     "inertia": [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],

@@ -21,9 +21,8 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
-from spacecraft_sim.bag.writer import BagWriter
-
 from spacecraft_sim import contract
+from spacecraft_sim.bag.writer import BagWriter
 
 from .common import DATA_QOS, QOS_DICT, RECORDER_WINDOW, RECORDER_WINDOWS, SimNode, message_class, set_stamp
 from .main import run_node
@@ -194,7 +193,8 @@ class WindowRecords:
         from nav_msgs.msg import Odometry
         from sensor_msgs.msg import FluidPressure, MagneticField
 
-        from .cdr_batch import CdrTemplate, vector_fields as vf
+        from .cdr_batch import CdrTemplate
+        from .cdr_batch import vector_fields as vf
 
         self.rec = rec
         self.h_ns = h_ns

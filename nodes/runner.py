@@ -19,8 +19,8 @@ from __future__ import annotations
 import ctypes
 import json
 import os
-import shutil
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -113,6 +113,7 @@ class RunResult:
         import math
 
         import numpy as np
+
         from spacecraft_sim import quaternion as quat
 
         w = np.array(p["omega"])
@@ -139,6 +140,7 @@ def _physics(scenario: Scenario, reported: dict[str, Any]) -> dict[str, Any]:
     if not reported or getattr(scenario, "kind", "") == "tether":
         return reported
     import numpy as np
+
     from spacecraft_sim.initial import initial_state, orbit_elements
     from spacecraft_sim.orbit import elements_to_state
 
@@ -153,7 +155,7 @@ class _Stop:
         self.signal: int | None = None
         self._old: dict[int, Any] = {}
 
-    def __enter__(self) -> "_Stop":
+    def __enter__(self) -> _Stop:
         for s in (signal.SIGINT, signal.SIGTERM):
             self._old[s] = signal.signal(s, self._handle)
         return self

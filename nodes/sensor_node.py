@@ -22,11 +22,10 @@ from rclpy.duration import Duration
 from sensor_msgs.msg import Imu, MagneticField, PointCloud2, PointField
 from std_msgs.msg import Float64MultiArray
 
+from spacecraft_sim import contract
 from spacecraft_sim.sensors.mapper_steps import window_transits
 from spacecraft_sim.sensors.registry import build_sensor, published_vector
 from spacecraft_sim.window import env_at
-
-from spacecraft_sim import contract
 
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .torque_node import environment_from_messages

@@ -13,16 +13,16 @@ from typing import Any
 
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
-
-from spacecraft_sim.constants import MU_EARTH
-from spacecraft_sim.torques import build_source
-from spacecraft_sim.window import TORQUE_COLUMNS, EnvRows, stage_grid
 from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim import contract
+from spacecraft_sim.constants import MU_EARTH
+from spacecraft_sim.torques import build_source
+from spacecraft_sim.window import TORQUE_COLUMNS, EnvRows, stage_grid
 
 from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .windows import pack, unpack
+
 
 def environment_from_messages(msgs: dict[str, Any]) -> SimpleNamespace:
     """The environment at one stamp, rebuilt from whichever ``/env/*`` messages are present."""

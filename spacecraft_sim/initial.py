@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from . import quaternion as quat
-from .orbit import KeplerElements, elements_to_state
 from .constants import R_EARTH
+from .orbit import KeplerElements, elements_to_state
 
 
 def orbit_elements(orbit: dict[str, Any]) -> KeplerElements:

@@ -222,7 +222,7 @@ class EnvRows:
             width = 1 if name in ("solar_pressure", "dynamic_pressure") else 3
             setattr(self, name, rows[:, col] if width == 1 else rows[:, col:col + 3])
 
-    def take(self, index: np.ndarray) -> "EnvRows":
+    def take(self, index: np.ndarray) -> EnvRows:
         out = EnvRows.__new__(EnvRows)
         for name in ENV_FIELDS:
             setattr(out, name, getattr(self, name)[index])

@@ -14,6 +14,7 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
+
 from spacecraft_sim_nodes import common
 from spacecraft_sim_nodes.common import PlantBase, StampedInputs
 from spacecraft_sim_nodes.recorder import RecorderNode, stamp_of

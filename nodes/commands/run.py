@@ -12,7 +12,6 @@ from .bag_location import BagLocationError, bag_location
 from .startup import end_start_up
 
 
-
 def run_command(args: argparse.Namespace) -> int:
     """``spacecraft-sim run``."""
     scenario = load_scenario(args.scenario, args.duration)

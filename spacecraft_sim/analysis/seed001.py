@@ -278,8 +278,8 @@ def tether_plot(r: TetherReport, path: str | Path, title: str = "") -> Path:
 
 def tether_report_from_bag(path: str | Path) -> tuple[TetherReport, Any]:
     """The report of a recorded tether run (``/tether/state``, ``/control/tension``, its scenario)."""
-    from ..scenario import loads
     from ..contract import TENSION_COMMAND, TETHER_STATE
+    from ..scenario import loads
     from .bags import read_topics
 
     msgs, text = read_topics(path, (TETHER_STATE, TENSION_COMMAND))

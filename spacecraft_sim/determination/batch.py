@@ -22,10 +22,10 @@ from scipy.optimize import least_squares
 from .. import quaternion as quat
 from ..sensors import StarCatalogue
 from ..sensors.transit import Slit
+from ..window import rk4_window
 from .identify import slit_terms
 from .model import VehicleModel, Window
 from .transits import STAR, MapperConfig, Observation
-from ..window import rk4_window
 
 Array = NDArray[np.float64]
 

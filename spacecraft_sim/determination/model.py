@@ -36,13 +36,13 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from .. import quaternion as quat
 from ..environment import HalfStepEnvironment
 from ..scenario import Scenario
 from ..simulate import environment_model
 from ..torques import build_source, source_params
 from ..torques.eddy_current import eddy_sphere_torque
 from ..torques.residual_magnetic import residual_magnetic_torque, sunlit
-from .. import quaternion as quat
 from ..window import EnvRows, env_rows, rk4_window, stage_grid
 
 Array = NDArray[np.float64]

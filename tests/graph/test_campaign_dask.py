@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from spacecraft_sim_nodes.campaign_engine import run_sample as graph_sample
 
 from spacecraft_sim.campaign import loads
 from spacecraft_sim.campaign.engine import run_campaign
 from spacecraft_sim.campaign.plain import run_sample as plain_sample
 from spacecraft_sim.campaign.quantities import quantity_names
+from spacecraft_sim_nodes.campaign_engine import run_sample as graph_sample
 
 pytestmark = pytest.mark.ros
 

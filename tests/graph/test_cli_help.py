@@ -47,6 +47,7 @@ def test_node_help_lists_the_parameters_the_node_declares(name, module, cls):
     import rclpy
     from rclpy.context import Context
     from rclpy.signals import SignalHandlerOptions
+
     from spacecraft_sim_nodes import domain
 
     res = cli("node", name, "--help")

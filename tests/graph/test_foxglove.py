@@ -221,9 +221,8 @@ def _topics_named(layout: dict) -> set[str]:
 
 
 def test_the_layout_names_only_topics_the_graph_has():
-    from spacecraft_sim_nodes.graph import derived_topics, recorded_topics
-
     from spacecraft_sim.scenario import load
+    from spacecraft_sim_nodes.graph import derived_topics, recorded_topics
 
     layout = _layout()
     panels = layout["configById"]

@@ -16,6 +16,7 @@ def test_ack_is_the_stamp_every_lock_stepped_topic_has_reached(tmp_path, monkeyp
     from rclpy.serialization import serialize_message
     from rclpy.signals import SignalHandlerOptions
     from rosgraph_msgs.msg import Clock
+
     from spacecraft_sim_nodes import domain
     from spacecraft_sim_nodes.common import overrides, set_stamp, stamp_ns
     from spacecraft_sim_nodes.recorder import RecorderNode
@@ -83,6 +84,7 @@ def test_acks_come_every_half_window_and_at_the_end_each_after_a_flush(tmp_path,
     from rclpy.serialization import serialize_message
     from rclpy.signals import SignalHandlerOptions
     from rosgraph_msgs.msg import Clock
+
     from spacecraft_sim_nodes import domain
     from spacecraft_sim_nodes.common import RECORDER_WINDOW, overrides, set_stamp, stamp_ns
     from spacecraft_sim_nodes.recorder import RecorderNode

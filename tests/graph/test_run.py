@@ -148,6 +148,7 @@ def test_the_summary_shows_the_physics_the_bag_holds(tmp_path, layout):
     import re
 
     import numpy as np
+
     from spacecraft_sim import quaternion as quat
     from spacecraft_sim import scenario as sc
     from spacecraft_sim.initial import orbit_elements

@@ -47,14 +47,14 @@ MARKS_S = np.array(PAPER_TIMES_MIN, dtype=float) * 60.0
 SOLAR_THETA = np.array([abs(v) for v in PAPER_TABLE2["d_theta"]["solar"]])
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _scenario(minutes: int = 45, field: str = "igrf", step: str = "0.1 s"):
     base = sc.load(ARRS)
     env = dict(base.raw["environment"], magnetic_field=field)
     return base.with_overrides(duration=f"{minutes} min", environment=env, integration_step=step)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _run(minutes: int, field: str, step: str, source: str | None):
     return simulate(_scenario(minutes, field, step), sources=[] if source is None else [source])
 

@@ -111,13 +111,12 @@ def test_exchanged_sources_leave_the_held_input_ones_to_the_plant_and_sum_in_nam
 def test_a_state_that_stops_being_finite_stops_the_run(exchange):
     """A spin far too fast for the step makes RK4 diverge (the nutation turns at ~2000 rad/s,
     200 rad a step): the plain loop raises at once instead of finishing with a NaN state."""
+    import dataclasses
+    import math
     from pathlib import Path
 
     from spacecraft_sim import scenario as sc
     from spacecraft_sim.simulate import simulate
-
-    import dataclasses
-    import math
 
     arrs = sc.load(Path(__file__).resolve().parents[2] / "scenarios" / "arrs.yaml")
     s = arrs.with_overrides(duration="10 min", plant=dict(arrs.raw["plant"], exchange=exchange),

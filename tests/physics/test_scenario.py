@@ -10,10 +10,10 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from spacecraft_sim import quaternion as quat
 from spacecraft_sim import scenario as sc
 from spacecraft_sim.constants import DEG, FT_LBF, GAUSS, RPM, SLUG_FT2
 from spacecraft_sim.initial import initial_state, orbit_elements
-from spacecraft_sim import quaternion as quat
 
 ROOT = Path(__file__).resolve().parents[2]
 ARRS = ROOT / "scenarios" / "arrs.yaml"

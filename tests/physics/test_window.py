@@ -27,12 +27,12 @@ ARRS = Path(__file__).resolve().parents[2] / "scenarios" / "arrs.yaml"
 CHEAP = ("eddy_current", "gravity_gradient", "residual_magnetic")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _scenario(duration: str = "120 s", step: str = "0.1 s"):
     return sc.load(ARRS).with_overrides(duration=duration, step=step, integration_step=step)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _run(window: float, duration: str = "120 s", step: str = "0.1 s", sources=CHEAP):
     return simulate_windowed(_scenario(duration, step), window, sources=list(sources))
 
