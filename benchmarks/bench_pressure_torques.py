@@ -39,7 +39,7 @@ def main() -> None:
         sun = [(np.array([math.cos(el) * math.cos(a), math.sin(el), -math.cos(el) * math.sin(a)]), 4.788e-6, m)
                for a in az]
         air = [(-7612.6 * np.array([math.cos(b) * math.cos(a), math.sin(b), -math.cos(b) * math.sin(a)]), 6.967e-13, m)
-               for a, b in zip(az, aoa)]
+               for a, b in zip(az, aoa, strict=True)]
         table = SolarTorqueTable(m, el, 360)
         print(f"{m.name:16s} solar {per_call(solar_pressure_torque, sun):7.0f} us   "
               f"table {per_call(table, [s[:2] for s in sun]):5.1f} us   "

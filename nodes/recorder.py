@@ -265,7 +265,7 @@ class WindowRecords:
             "pose.pose.orientation.w": x[:, 0], "pose.pose.orientation.x": x[:, 1], "pose.pose.orientation.y": x[:, 2],
             "pose.pose.orientation.z": x[:, 3], "twist.twist.angular.x": x[:, 4], "twist.twist.angular.y": x[:, 5],
             "twist.twist.angular.z": x[:, 6]}))]
-        for source, w in zip(self.sources, torques):
+        for source, w in zip(self.sources, torques, strict=True):
             t = w.rows[4 * i] if traj.steps else w.rows[:1]
             out.append((contract.torque(source), self.torque_t.many(stamps, {
                 "wrench.torque.x": t[:, 0], "wrench.torque.y": t[:, 1], "wrench.torque.z": t[:, 2]})))

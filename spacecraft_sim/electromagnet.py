@@ -271,7 +271,7 @@ def misalignment(x: Array, moment: float, b_eci: Array) -> Array:
     b2 = np.broadcast_to(b2, (x2.shape[0], 3))
     sign = math.copysign(1.0, moment)
     psi = np.empty(x2.shape[0])
-    for i, (xi, bi) in enumerate(zip(x2, b2)):
+    for i, (xi, bi) in enumerate(zip(x2, b2, strict=True)):
         b_body = quat.rotate_inverse(xi[:4], bi)
         psi[i] = math.atan2(math.hypot(b_body[0], b_body[2]), sign * b_body[1])
     return psi if np.ndim(x) == 2 else psi[0]

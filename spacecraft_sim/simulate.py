@@ -11,7 +11,7 @@ campaigns.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -189,6 +189,21 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
     plant = WindowedPlant(scenario.spacecraft["inertia"], q0, omega0, h_ns, m, tolerance)
     envs = HalfStepEnvironment(environment_model(scenario), h_ns)
 
+    def evaluator(window_env: EnvRows, extra: dict[str, object],
+                  last: dict[str, np.ndarray]) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+        """The torque sum over one window's stages; each source's torques kept in ``last``."""
+
+        def evaluate(grid: np.ndarray, states: np.ndarray) -> np.ndarray:
+            env = window_env.take(grid)
+            env.__dict__.update(extra)
+            total = np.zeros((len(grid), 3))
+            for name, model in zip(names, models, strict=True):
+                last[name] = model.batch(states[:, :4], states[:, 4:], env)
+                total = total + last[name]
+            return total
+
+        return evaluate
+
     loop = _Loop(scenario, names, controller, windowed=True)
     if loop.actuator is not None and m * h_ns != scenario.step_ns:
         raise ValueError("with a magnetic actuator a window is one exchange step (the command's hold)")
@@ -207,16 +222,7 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
         window_env = EnvRows(rows)
         extra = {} if loop.actuator is None else {"dipole": loop.applied(t0_ns // scenario.step_ns)}
 
-        def evaluate(grid: np.ndarray, states: np.ndarray) -> np.ndarray:
-            env = window_env.take(grid)
-            env.__dict__.update(extra)
-            total = np.zeros((len(grid), 3))
-            for name, model in zip(names, models):
-                last[name] = model.batch(states[:, :4], states[:, 4:], env)
-                total = total + last[name]
-            return total
-
-        res = plant.window(evaluate, steps)
+        res = plant.window(evaluator(window_env, extra, last), steps)
         passes += res.passes
         windows += 1
         if steps:

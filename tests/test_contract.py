@@ -36,7 +36,7 @@ def _documented() -> dict[str, set[str]]:
         if len(types) == 1:
             types = types * len(names)
         if len(types) == len(names):
-            for n, t in zip(names, types):
+            for n, t in zip(names, types, strict=True):
                 add(n, t)
         else:
             assert not types, f"msgs_doc/README.md: cannot pair {names} with {types}"

@@ -186,7 +186,7 @@ def plot(after: AgenaHistory, before: AgenaHistory | None, path: str | Path, tit
         ang = np.degrees(h.angles())
         for i, ax in enumerate(axes):
             ax.plot(orbits, ang[:, i], label=name, **style)
-    for ax, lab in zip(axes, labels):
+    for ax, lab in zip(axes, labels, strict=True):
         ax.set_ylabel(f"{lab}, deg")
         ax.axvspan(0.0, 1.0, color="C1", alpha=0.12, lw=0)
         ax.grid(alpha=0.3)

@@ -119,7 +119,7 @@ def deviations(t: ArrayLike, q_run: ArrayLike, q_ref: ArrayLike) -> Deviations:
         raise ValueError(f"q_run {q_run.shape}, q_ref {q_ref.shape} and t ({t.size},) disagree")
     run = euler312_series(q_run)
     ref = euler312_series(q_ref)
-    d_psi, d_phi, d_theta = (quat.wrap_angle(a - b) for a, b in zip(run, ref))
+    d_psi, d_phi, d_theta = (quat.wrap_angle(a - b) for a, b in zip(run, ref, strict=True))
     return Deviations(t, d_psi, d_phi, d_theta)
 
 

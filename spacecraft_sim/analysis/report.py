@@ -86,7 +86,7 @@ def write_report(
     names = list(bags)
     runs = {n: load_run(bags[n]) for n in names}
     _, aligned = align([runs[n] for n in names])
-    runs = dict(zip(names, aligned))
+    runs = dict(zip(names, aligned, strict=True))
     ref = runs[reference]
     inertia = _inertia(ref)
     t = ref.t
@@ -382,7 +382,7 @@ def _figures(runs: dict[str, RecordedRun], devs: dict[str, Deviations], referenc
             ncol = 2
             nrow = (len(panels) + ncol - 1) // ncol
             fig, axes = plt.subplots(nrow, ncol, figsize=(10, 2.6 * nrow), sharex=True, squeeze=False)
-            for ax, name in zip(axes.flat, panels):
+            for ax, name in zip(axes.flat, panels, strict=False):
                 d = devs[name]
                 ax.plot(d.t / 60, d.angle(a) / ARCSEC, color="0.7", lw=0.5, label="raw")
                 if smooth is not None and name in smooth:

@@ -219,7 +219,7 @@ class McapFileWriter:
         for cid in sorted(self._idx):
             idx = self._idx[cid]
             if cid in self._unsorted:
-                pairs = sorted(zip(idx[0::2], idx[1::2]))
+                pairs = sorted(zip(idx[0::2], idx[1::2], strict=True))
                 idx = array("Q", [v for p in pairs for v in p])
             entries = idx.tobytes() if _LITTLE else struct.pack(f"<{len(idx)}Q", *idx)
             rec = (

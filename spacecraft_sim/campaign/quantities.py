@@ -157,7 +157,7 @@ def extract(spec: Any, scenario: Scenario, runs: dict[str, RecordedRun]) -> dict
         names = list(runs_needed(spec, scenario))
         names = [n for n in names if n != CLOSED]
         _, aligned = align([runs[n] for n in names])
-        by = dict(zip(names, aligned))
+        by = dict(zip(names, aligned, strict=True))
         ref = by[UNTORQUED]
         devs: dict[str, Deviations] = {n: deviations(ref.t, r.q, ref.q) for n, r in by.items() if n != UNTORQUED}
         singles = [n for n in names if n not in (UNTORQUED, TOTAL)]

@@ -166,10 +166,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(HEADER, flush=True)
     if a.jobs > 1:
         with ProcessPoolExecutor(a.jobs) as ex:
-            for c, r in zip(cases, ex.map(run_case, *args)):
+            for c, r in zip(cases, ex.map(run_case, *args), strict=True):
                 print(row(r, c.why), flush=True)
     else:
-        for c, r in zip(cases, map(run_case, *args)):
+        for c, r in zip(cases, map(run_case, *args), strict=True):
             print(row(r, c.why), flush=True)
     return 0
 

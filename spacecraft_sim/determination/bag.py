@@ -124,7 +124,7 @@ class BagEstimate:
         b = sorted(((o.stamp_ns, o.q, o.omega, o.covariance) for o in self.outputs), key=lambda r: (r[0], tuple(r[1])))
         if [r[0] for r in a] != [r[0] for r in b]:
             return None
-        if all(np.array_equal(x[1], y[1]) and np.array_equal(x[2], y[2]) for x, y in zip(a, b)):
+        if all(np.array_equal(x[1], y[1]) and np.array_equal(x[2], y[2]) for x, y in zip(a, b, strict=True)):
             return 0.0
         d = error_state(np.array([r[1] for r in a]), np.array([r[2] for r in a]),
                         np.array([r[1] for r in b]), np.array([r[2] for r in b]))

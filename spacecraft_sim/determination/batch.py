@@ -73,7 +73,7 @@ def batch_estimate(model: VehicleModel, observations: Sequence[Observation], sta
         i += m
     torques = np.concatenate([w.torques(p) for w in windows])
     rows = []
-    for obs, sid in zip(observations, star_ids):
+    for obs, sid in zip(observations, star_ids, strict=True):
         j = int(np.floor(obs.time / model.h + 1e-9))
         if not i0 <= j < i1:
             continue

@@ -148,9 +148,9 @@ def figure(rows: Sequence[PredictionRow], tolerance: float = TOLERANCE, path: st
 
     fig, axes = plt.subplots(3, 1, figsize=(7.5, 8.5), sharex=True)
     for r in rows:
-        for ax, s in zip(axes, (r.d_theta, r.d_phi, r.angle)):
+        for ax, s in zip(axes, (r.d_theta, r.d_phi, r.angle), strict=True):
             ax.plot(r.t / 60.0, np.abs(s) / ARCSEC, label=r.subset)
-    for ax, lab in zip(axes, ("|d theta| (arcsec)", "|d phi| (arcsec)", "total angle (arcsec)")):
+    for ax, lab in zip(axes, ("|d theta| (arcsec)", "|d phi| (arcsec)", "total angle (arcsec)"), strict=True):
         ax.axhline(tolerance / ARCSEC, color="k", ls="--", lw=0.8)
         ax.set_ylabel(lab)
         ax.set_yscale("log")

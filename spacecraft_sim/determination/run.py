@@ -55,7 +55,7 @@ def reduce_transits(ekf: TransitEKF, observations: Iterable[Observation]) -> Red
 
 def error_state(q_est: Array, omega_est: Array, q_true: Array, omega_true: Array) -> Array:
     """``[dtheta, domega]`` (N, 6) with ``q_true = q_est (x) dq(dtheta)`` (body, rad; rad/s)."""
-    dq = np.array([quat.multiply(quat.conjugate(a), b) for a, b in zip(q_est, q_true)])
+    dq = np.array([quat.multiply(quat.conjugate(a), b) for a, b in zip(q_est, q_true, strict=True)])
     dq *= np.sign(dq[:, :1])
     return np.column_stack((2.0 * dq[:, 1:], omega_true - omega_est))
 
@@ -87,7 +87,7 @@ def score(red: Reduction, truth: Trajectory, true_ids: Sequence[int]) -> Score:
     nees = np.einsum("ki,ki->k", err, np.linalg.solve(red.covariances, err[:, :, None])[:, :, 0])
     sig = np.sqrt(np.einsum("kii->ki", red.covariances))
     ident = correct = wrong = 0
-    for res, tid in zip(red.results, true_ids):
+    for res, tid in zip(red.results, true_ids, strict=True):
         if res.star_id is None:
             continue
         ident += 1

@@ -68,7 +68,7 @@ class StarCatalogue(NamedTuple):
             self.unit_vectors[keep],
             self.magnitudes[keep],
             self.ids[keep],
-            tuple(n for n, k in zip(self.names, keep) if k),
+            tuple(n for n, k in zip(self.names, keep, strict=True) if k),
         )
 
 

@@ -79,7 +79,7 @@ def assert_same(ros_msg: object, other: object, path: str = "msg") -> None:
             assert_same(a, b, where)
         elif isinstance(a, (list, tuple)) and a and hasattr(a[0], "get_fields_and_field_types"):
             assert len(a) == len(b), where
-            for k, (x, y) in enumerate(zip(a, b)):
+            for k, (x, y) in enumerate(zip(a, b, strict=True)):
                 assert_same(x, y, f"{where}[{k}]")
         elif isinstance(a, (str, int, float, bool)):
             assert a == b, where

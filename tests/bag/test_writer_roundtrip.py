@@ -40,7 +40,7 @@ def write_bag(path: Path, messages, **kw) -> dict[str, int]:
         for topic, typ, _, _ in messages:
             w.add_topic(topic, typ, qos.get(topic, [qos_profile_dict()]))
         write_bag.cdr = [serialize_message(msg) for _, _, msg, _ in messages]
-        for (topic, _, _, t), data in zip(messages, write_bag.cdr):
+        for (topic, _, _, t), data in zip(messages, write_bag.cdr, strict=True):
             w.write(topic, data, t, publish_time_ns=t - 1000)
         counts = w.message_counts()
     return counts
@@ -175,7 +175,7 @@ def test_mcap_layout_read_by_mcap_library(tmp_path: Path, messages) -> None:
             for _, ch, m in reader.iter_messages(log_time_order=True)
         ]
     want = sorted(
-        ((topic, t, t - 1000, 0, data) for (topic, _, _, t), data in zip(messages, write_bag.cdr)),
+        ((topic, t, t - 1000, 0, data) for (topic, _, _, t), data in zip(messages, write_bag.cdr, strict=True)),
         key=lambda x: x[1],
     )
     assert got == want
@@ -191,7 +191,7 @@ def test_check_and_read_messages(tmp_path: Path, messages) -> None:
     assert all(t.schema_ok for t in rep.topics.values())
     got = list(read_messages(bag))
     want = sorted(
-        ((topic, ty, t, data) for (topic, ty, _, t), data in zip(messages, write_bag.cdr)), key=lambda x: x[2]
+        ((topic, ty, t, data) for (topic, ty, _, t), data in zip(messages, write_bag.cdr, strict=True)), key=lambda x: x[2]
     )
     assert got == want
     only = list(read_messages(bag / "run_0.mcap", topics=["/odom", "/clock"]))

@@ -115,7 +115,7 @@ def test_estimate_bag_gives_the_live_numbers(recorded):
         return r[0], tuple(r[1])
 
     mine = sorted(((o.stamp_ns, o.q, o.omega) for o in red.outputs), key=key)
-    for (t1, q1, w1), (t2, q2, w2, _c) in zip(mine, sorted(live, key=key)):
+    for (t1, q1, w1), (t2, q2, w2, _c) in zip(mine, sorted(live, key=key), strict=True):
         assert t1 == t2 and np.array_equal(q1, q2) and np.array_equal(w1, w2)  # the same filter, to the bit
     n, correct, wrong, _unused = red.identification()
     assert wrong == 0 and correct / n >= 0.99

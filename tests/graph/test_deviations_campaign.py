@@ -21,7 +21,7 @@ def _theta_series_independent(bag):
     from spacecraft_sim.bag import read_messages
 
     thetas = {}
-    for topic, _type, _t, data in read_messages(bag, topics=["/plant/state"]):
+    for _topic, _type, _t, data in read_messages(bag, topics=["/plant/state"]):
         m = deserialize_message(data, Odometry)
         o = m.pose.pose.orientation
         stamp = m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec

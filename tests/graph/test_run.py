@@ -63,7 +63,7 @@ def test_untorqued_run_conserves_momentum_in_the_bag(tmp_path):
     from spacecraft_sim import quaternion as quat
 
     _, q, w = recorded_states(read_bag(bag))
-    h = np.array([quat.rotate(qi, inertia @ wi) for qi, wi in zip(q, w)])
+    h = np.array([quat.rotate(qi, inertia @ wi) for qi, wi in zip(q, w, strict=True)])
     e = 0.5 * np.einsum("ni,ij,nj->n", w, inertia, w)
     assert len(h) == 1201
     assert np.max(np.linalg.norm(h - h[0], axis=1)) / np.linalg.norm(h[0]) < 1e-10

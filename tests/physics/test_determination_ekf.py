@@ -96,7 +96,7 @@ def test_batch_least_squares_agrees_with_ekf(run):
     equal up to linearisation (achieved: Mahalanobis distance 0.003, 0.1 arcsec)."""
     sc, truth, transits, ekf, red, _, (q0, w0) = run
     i1 = 1800
-    used = [(o, r.star_id) for o, r in zip(transits.observations, red.results)
+    used = [(o, r.star_id) for o, r in zip(transits.observations, red.results, strict=True)
             if r.star_id is not None and o.time < i1 * ekf.model.h]
     x_ref = np.concatenate((q0, w0))
     b = batch_estimate(ekf.model, [u[0] for u in used], [u[1] for u in used], ekf.catalogue, ekf.config, 0, i1,

@@ -127,7 +127,7 @@ def test_transit_order_does_not_depend_on_how_the_mappers_interleave(three_minut
     runs = [_run(sc, events, order) for order in (sun_first, star_first)]
     (_s1, o1), (_s2, o2) = runs
     assert len(o1) == len(o2) > 50
-    for a, b in zip(o1, o2):
+    for a, b in zip(o1, o2, strict=True):
         assert a.stamp_ns == b.stamp_ns and np.array_equal(a.q, b.q) and np.array_equal(a.covariance, b.covariance)
     # The library's reduction of the same transits sorted by time:
     rows = sorted([(r[0], "star", r[1], r[3]) for r in transits["star_mapper"]]
@@ -135,7 +135,7 @@ def test_transit_order_does_not_depend_on_how_the_mappers_interleave(three_minut
     red = reduce_transits(build_filter(sc), [Observation(*x) for x in rows])
     used = [o for o in o1 if o.result is not None]
     assert len(used) == len(red.states)
-    assert all(np.array_equal(o.q, x[:4]) for o, x in zip(used, red.states))
+    assert all(np.array_equal(o.q, x[:4]) for o, x in zip(used, red.states, strict=True))
     assert o1[-1].result is None and o1[-1].stamp_ns == sc.end_ns  # the end-of-run estimate
 
 

@@ -137,10 +137,10 @@ def test_momentum_precession_of_a_rotated_twin():
     q_ref = rng.normal(size=(50, 4))
     q_ref /= np.linalg.norm(q_ref, axis=1, keepdims=True)
     omega = np.tile([0.004, SPIN, 0.0], (50, 1))
-    h_dir = np.array([quat.rotate(q, inertia @ w) for q, w in zip(q_ref, omega)])
+    h_dir = np.array([quat.rotate(q, inertia @ w) for q, w in zip(q_ref, omega, strict=True)])
     alpha = 7.0 * ARCSEC
     q_run = []
-    for q, h in zip(q_ref, h_dir):
+    for q, h in zip(q_ref, h_dir, strict=True):
         axis = np.cross(h, rng.normal(size=3))  # any axis perpendicular to H
         q_run.append(quat.multiply(quat.from_axis_angle(axis, alpha), q))
     ang = momentum_precession(np.array(q_run), omega, inertia, q_ref, omega)
@@ -190,7 +190,7 @@ def test_eddy_current_delta_theta_matches_quadrature(runs):
     dtheta_quad = cumulative_trapezoid(dw_quad, t, initial=0.0)
 
     # The coning of the reference: half-angle a of the spin axis about H.
-    h = np.array([quat.rotate(q, inertia @ w) for q, w in zip(ref.q, ref.omega)])
+    h = np.array([quat.rotate(q, inertia @ w) for q, w in zip(ref.q, ref.omega, strict=True)])
     y_axis = np.array([quat.rotate(q, [0.0, 1.0, 0.0]) for q in ref.q])
     cone = np.arccos(np.clip(np.sum(h * y_axis, axis=1) / np.linalg.norm(h, axis=1), -1, 1)).max()
     assert cone == pytest.approx(np.radians(0.61), rel=1e-3)
@@ -349,9 +349,9 @@ def test_paper_convention_is_the_inertial_frame_turned_about_x():
     t = np.arange(0.0, 60.0, 0.1)
     psi = np.radians(-135.0) + 1e-4 * t
     phi = np.radians(-8.2) + 0.01 * np.sin(0.4 * t)
-    q_ref = np.array([quat.quaternion_from_euler312(a, b, 0.3 + SPIN * tk) for a, b, tk in zip(psi, phi, t)])
+    q_ref = np.array([quat.quaternion_from_euler312(a, b, 0.3 + SPIN * tk) for a, b, tk in zip(psi, phi, t, strict=True)])
     kick = rng.normal(size=3) * 40 * ARCSEC
-    q_run = np.array([quat.multiply(quat.from_axis_angle(kick, np.linalg.norm(kick) * tk / 60), q) for tk, q in zip(t, q_ref)])
+    q_run = np.array([quat.multiply(quat.from_axis_angle(kick, np.linalg.norm(kick) * tk / 60), q) for tk, q in zip(t, q_ref, strict=True)])
     turn = quat.from_axis_angle([1.0, 0.0, 0.0], np.pi)  # the paper's frame from ECI: body -> paper
     native = deviations(t, q_run, q_ref)
     turned = deviations(t, [quat.multiply(turn, q) for q in q_run], [quat.multiply(turn, q) for q in q_ref])

@@ -140,7 +140,7 @@ def test_thin_shell_solves_the_boundary_value_problem():
     x, wx = np.polynomial.legendre.leggauss(8)
     ph = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
     torque = np.zeros(3)
-    for ct, wt in zip(x, wx):
+    for ct, wt in zip(x, wx, strict=True):
         st_ = math.sqrt(1.0 - ct * ct)
         for p in ph:
             r = a * np.array([st_ * math.cos(p), st_ * math.sin(p), ct])

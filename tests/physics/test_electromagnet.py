@@ -152,7 +152,7 @@ def test_uniform_field_invariants():
     drift = {}
     for step in (0.5, 0.25):
         t, x = magnet.propagate(x0, 600.0, round(600.0 / step))
-        energy = np.array([magnet.energy(ti, xi) for ti, xi in zip(t, x)])
+        energy = np.array([magnet.energy(ti, xi) for ti, xi in zip(t, x, strict=True)])
         h_along_b = np.array([magnet.body.angular_momentum_inertial(xi) @ b_hat for xi in x])
         drift[step] = np.abs(energy - energy[0]).max() / scale
         assert np.abs(h_along_b - h_along_b[0]).max() <= 1e-11 * magnet.body.inertia[0, 0] * omega1
@@ -227,7 +227,7 @@ def linear_against_nonlinear(scale: float) -> tuple[np.ndarray, np.ndarray]:
     x0 = np.concatenate((q0, quat.rotate_inverse(q0, FRAME.angular_velocity())))
     t, x = magnet.propagate(x0, ORBIT_PERIOD, steps)
     _, y = linear.propagate(np.concatenate((angles0, np.zeros(3))), ORBIT_PERIOD, steps)
-    angles = np.array([FRAME.small_angles(ti, xi[:4]) for ti, xi in zip(t, x)])
+    angles = np.array([FRAME.small_angles(ti, xi[:4]) for ti, xi in zip(t, x, strict=True)])
     return np.abs(angles - y[:, :3]).max(axis=0), np.abs(y[:, :3]).max(axis=0)
 
 

@@ -49,7 +49,7 @@ def _drifts(step_s: float) -> tuple[float, float]:
 def test_held_dipole_in_a_constant_field_conserves_energy_and_momentum_along_the_field():
     """Both invariants drift only by RK4's truncation error: fourth order in the step."""
     coarse, fine = _drifts(0.05), _drifts(0.025)
-    for c, f in zip(coarse, fine):
+    for c, f in zip(coarse, fine, strict=True):
         assert math.log2(c / f) > 3.8
     e_scale = float(np.linalg.norm(DIPOLE) * np.linalg.norm(FIELD))  # the potential's size, J
     h_scale = float(np.linalg.norm(INERTIA @ [0.0, SPIN, 0.0]))

@@ -168,7 +168,10 @@ def test_report_text_names_the_figures(large):
 def test_linearised_eqs6_is_the_small_angle_model():
     """The second model, Eqs. (6), against the nonlinear plant along Eq. (1) (stable dipole-down start
     at the equilibrium alpha = H_z / H_y of a field with H_z scaled to 2 %): within 5 % of the swing."""
-    field_orbit = lambda phi: em.simplified_field_orbit(phi) * np.array([1.0, 1.0, 0.02])
+
+    def field_orbit(phi):
+        return em.simplified_field_orbit(phi) * np.array([1.0, 1.0, 0.02])
+
     frame = em.OrbitFrame.from_elements(em.note_orbit())
     magnet = em.note_magnet(frame.field_eci(field_orbit), -em.DIPOLE_MOMENT)
     h = field_orbit(0.0)
@@ -177,7 +180,7 @@ def test_linearised_eqs6_is_the_small_angle_model():
     x0 = np.concatenate((q0, quat.rotate_inverse(q0, frame.angular_velocity())))
     t, x = magnet.propagate(x0, 1800.0, 900)
     _, y = em.LinearisedAttitude(frame, -em.DIPOLE_MOMENT, field_orbit).propagate(np.r_[angles0, 0, 0, 0], 1800.0, 900)
-    angles = np.array([frame.small_angles(ti, xi[:4]) for ti, xi in zip(t, x)])
+    angles = np.array([frame.small_angles(ti, xi[:4]) for ti, xi in zip(t, x, strict=True)])
     assert np.all(np.abs(angles - y[:, :3]).max(axis=0) < 0.05 * np.abs(y[:, :3]).max(axis=0) + 1e-12)
 
 

@@ -46,7 +46,7 @@ def closed_form_crossings(u_eci, q0, w, normal, t_end):
 def expected_transits(mapper, q0, w, t_end):
     cat = mapper.catalogue
     out = []
-    for u, sid, mag in zip(cat.unit_vectors, cat.ids, cat.magnitudes):
+    for u, sid, mag in zip(cat.unit_vectors, cat.ids, cat.magnitudes, strict=True):
         for slit in mapper.slits:
             for t in closed_form_crossings(u, q0, w, slit.normal, t_end):
                 u_body = quat.dcm(spin_attitude(q0, w, t)).T @ u
@@ -97,7 +97,7 @@ def test_transit_times_match_closed_form_of_pure_spin():
     expected = expected_transits(mapper, Q0, w, t_end)
     assert len(expected) >= 15
     assert [(g.star_id, g.slit_id) for g in got] == [(e[1], e[3]) for e in expected]
-    err = np.array([g.time - e[0] for g, e in zip(got, expected)])
+    err = np.array([g.time - e[0] for g, e in zip(got, expected, strict=True)])
     assert np.max(np.abs(err)) < 1e-6  # sampling 0.1 s
     assert [g.magnitude for g in got] == [e[2] for e in expected]
     assert all(g.magnitude <= 4.5 for g in got)
@@ -114,7 +114,7 @@ def test_coarse_sampling_and_reverse_spin():
         expected = expected_transits(mapper, Q0, w, t_end)
         assert len(got) == len(expected) >= 5
         assert [(g.star_id, g.slit_id) for g in got] == [(e[1], e[3]) for e in expected]
-        assert max(abs(g.time - e[0]) for g, e in zip(got, expected)) < 1e-6
+        assert max(abs(g.time - e[0]) for g, e in zip(got, expected, strict=True)) < 1e-6
 
 
 def test_each_transit_lies_on_its_slit_plane():
@@ -196,7 +196,7 @@ def test_earth_occultation_and_sun_exclusion():
     )
     all_tr = run(mapper, Q0, w, 0.1, 20.0)
     cat = mapper.catalogue
-    u_of = {int(i): u for i, u in zip(cat.ids, cat.unit_vectors)}
+    u_of = {int(i): u for i, u in zip(cat.ids, cat.unit_vectors, strict=True)}
     # put the Earth under the first observed star, the Sun at the last
     r = -(R_EARTH + 500e3) * u_of[all_tr[0].star_id]
     sun = AU * u_of[all_tr[-1].star_id]

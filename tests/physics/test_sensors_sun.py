@@ -139,7 +139,7 @@ def test_sun_mapper_transits_match_closed_form(beta):
         got_k = [g.time for g in got if g.slit_id == k]
         exp_k = [e[0] for e in expected if e[1] == k]
         assert len(got_k) == len(exp_k) == 2
-        assert max(abs(a - b) for a, b in zip(got_k, exp_k)) < 1e-6
+        assert max(abs(a - b) for a, b in zip(got_k, exp_k, strict=True)) < 1e-6
 
 
 def test_sun_mapper_v_slit_delay_and_elevation_closed_form():

@@ -94,7 +94,7 @@ def test_from_dict_builds_the_arrs_model():
     assert m.drag_coefficient == ref.drag_coefficient
     assert m.total_area == pytest.approx(ref.total_area, rel=1e-14)
     assert [f.name for f in m.geometry.faces] == [f.name for f in ref.geometry.faces]
-    for a, b in zip(m.geometry.faces, ref.geometry.faces):
+    for a, b in zip(m.geometry.faces, ref.geometry.faces, strict=True):
         assert np.allclose(a.origin, b.origin) and np.allclose(a.normal, b.normal)
         assert a.optics == b.optics
 

@@ -95,11 +95,11 @@ class _Builder:
         """Facets of the parallelogram p0 + s eu + t ev (s, t in [0, 1])."""
         lu, lv = np.linalg.norm(eu), np.linalg.norm(ev)
         nu, nv = max(1, math.ceil(lu / self.h)), max(1, math.ceil(lv / self.h))
-        I, J = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
-        I, J = I.reshape(-1), J.reshape(-1)
-        c = p0 + ((I + 0.5) / nu)[:, None] * eu + ((J + 0.5) / nv)[:, None] * ev
-        U, V = self._uv(len(I))
-        smp = p0 + ((I[:, None] + U) / nu)[..., None] * eu + ((J[:, None] + V) / nv)[..., None] * ev
+        iu, jv = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+        iu, jv = iu.reshape(-1), jv.reshape(-1)
+        c = p0 + ((iu + 0.5) / nu)[:, None] * eu + ((jv + 0.5) / nv)[:, None] * ev
+        U, V = self._uv(len(iu))
+        smp = p0 + ((iu[:, None] + U) / nu)[..., None] * eu + ((jv[:, None] + V) / nv)[..., None] * ev
         area = np.linalg.norm(np.cross(eu, ev)) / (nu * nv)
         self.add(c, normal, area, optics, smp)
         if back is not None:
@@ -150,15 +150,15 @@ class _Builder:
         nphi = max(8, math.ceil(2 * math.pi * radius / self.h))
         ny = max(1, math.ceil(length / self.h))
         dphi, dy = 2 * math.pi / nphi, length / ny
-        I, J = np.meshgrid(np.arange(nphi), np.arange(ny), indexing="ij")
-        I, J = I.reshape(-1), J.reshape(-1)
-        phi = (I + 0.5) * dphi
-        y = -0.5 * length + (J + 0.5) * dy
+        iphi, jy = np.meshgrid(np.arange(nphi), np.arange(ny), indexing="ij")
+        iphi, jy = iphi.reshape(-1), jy.reshape(-1)
+        phi = (iphi + 0.5) * dphi
+        y = -0.5 * length + (jy + 0.5) * dy
         e = np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * w
         cen = centre + radius * e + y[:, None] * a
-        U, V = self._uv(len(I))
-        ps = (I[:, None] + U) * dphi
-        ys = -0.5 * length + (J[:, None] + V) * dy
+        U, V = self._uv(len(iphi))
+        ps = (iphi[:, None] + U) * dphi
+        ys = -0.5 * length + (jy[:, None] + V) * dy
         smp = centre + radius * (np.cos(ps)[..., None] * u + np.sin(ps)[..., None] * w) + ys[..., None] * a
         self.add(cen, e, radius * dphi * dy, optics, smp)
 

@@ -17,7 +17,7 @@ def _flat_face_moments(face: FlatFace, s: np.ndarray, p1, p2, cands, proj, pl: _
 
     ``proj``: every occluder vertex moved along ``s`` onto the face's plane, ``(x, y, height above the
     plane)``."""
-    O, n = face.origin, face.normal
+    origin, n = face.origin, face.normal
     disc = face.disc_radius
     if disc is None:
         pieces: list[Poly] = [list(face.poly)]  # type: ignore[arg-type]
@@ -30,7 +30,7 @@ def _flat_face_moments(face: FlatFace, s: np.ndarray, p1, p2, cands, proj, pl: _
         if sl is None:
             occ = occs[q]
             hi = _round_extent_along(occ, n)[1]
-            if hi - float(n @ O) > eps:  # not wholly behind the face
+            if hi - float(n @ origin) > eps:  # not wholly behind the face
                 round_occ = occ
             continue
         pts = proj[sl[0]:sl[1]]
@@ -52,7 +52,7 @@ def _flat_face_moments(face: FlatFace, s: np.ndarray, p1, p2, cands, proj, pl: _
             return np.zeros(6)
     total = np.zeros(6)
     if round_occ is not None:
-        sub, replaced = _round_shadow_moments(pieces, round_occ, s, O, face.e1, face.e2, p1, p2, n, eps, disc)
+        sub, replaced = _round_shadow_moments(pieces, round_occ, s, origin, face.e1, face.e2, p1, p2, n, eps, disc)
         if replaced is not None:
             pieces = replaced
         else:
@@ -65,10 +65,10 @@ def _flat_face_moments(face: FlatFace, s: np.ndarray, p1, p2, cands, proj, pl: _
 def _flat_components(pl: _Plan, idx: np.ndarray, kap: np.ndarray, m2: np.ndarray,
                      omega: np.ndarray | None) -> np.ndarray:
     """The optical (and dissipative) integrals of the lit regions (2-D moments ``m2``) of faces ``idx``."""
-    O, e1, e2, n = pl.fo[idx], pl.fe1[idx], pl.fe2[idx], pl.fn[idx]
+    origin, e1, e2, n = pl.fo[idx], pl.fe1[idx], pl.fe2[idx], pl.fn[idx]
     A = m2[:, 0:1]
     mvec = e1 * m2[:, 1:2] + e2 * m2[:, 2:3]
-    M = O * A + mvec
+    M = origin * A + mvec
     nxM = _cross(n, M)
     k = kap[:, None]
     out = np.empty((len(idx), NCOMP_DISS if omega is not None else NCOMP))
@@ -82,7 +82,7 @@ def _flat_components(pl: _Plan, idx: np.ndarray, kap: np.ndarray, m2: np.ndarray
         def outer(x, y):
             return x[:, :, None] * y[:, None, :]
 
-        S = (A[:, :, None] * outer(O, O) + outer(O, mvec) + outer(mvec, O)
+        S = (A[:, :, None] * outer(origin, origin) + outer(origin, mvec) + outer(mvec, origin)
              + m2[:, 3, None, None] * outer(e1, e1) + m2[:, 4, None, None] * (outer(e1, e2) + outer(e2, e1))
              + m2[:, 5, None, None] * outer(e2, e2))
         nxw = _cross(n, np.broadcast_to(omega, n.shape))

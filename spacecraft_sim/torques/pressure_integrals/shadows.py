@@ -22,18 +22,18 @@ from .polygons import (
 )
 
 
-def _project_polygon(verts: np.ndarray, O, n, p1, p2, eps: float) -> Poly | None:
+def _project_polygon(verts: np.ndarray, origin, n, p1, p2, eps: float) -> Poly | None:
     """Shadow (along s) on the face plane of the part of a 3-D convex polygon in front of the plane.
 
-    ``x = p1 . (X - O)``, ``y = p2 . (X - O)`` are the in-plane coordinates of ``X`` moved along ``s``
+    With ``O = origin``, ``x = p1 . (X - O)``, ``y = p2 . (X - O)`` are the in-plane coordinates of ``X`` moved along ``s``
     onto the plane; the polygon is first clipped to ``n . (X - O) >= eps``."""
-    rel = verts - O
+    rel = verts - origin
     d = rel @ n
     if d.max() <= eps:
         return None
     xs = rel @ p1
     ys = rel @ p2
-    return _shadow_of(list(zip(xs.tolist(), ys.tolist(), d.tolist())), eps)
+    return _shadow_of(list(zip(xs.tolist(), ys.tolist(), d.tolist(), strict=True)), eps)
 
 
 def _subtract(pieces: list[Poly], shadow: Poly) -> list[Poly]:
@@ -48,7 +48,7 @@ def _subtract(pieces: list[Poly], shadow: Poly) -> list[Poly]:
     return out
 
 
-def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray, O, e1, e2, p1, p2, n,
+def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray, origin, e1, e2, p1, p2, n,
                           eps: float, disc: float | None) -> tuple[np.ndarray, list[Poly] | None]:
     """Moments (face 2-D frame) of the parts of ``pieces`` in the round occluder's shadow.
 
@@ -65,7 +65,7 @@ def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray,
         q /= np.linalg.norm(q)
         R = occ.radius
         quad = np.array([occ.base - R * q, occ.base + R * q, occ.base + L * a + R * q, occ.base + L * a - R * q])
-        sh = _project_polygon(quad, O, n, p1, p2, -eps)
+        sh = _project_polygon(quad, origin, n, p1, p2, -eps)
         if sh is None:
             return np.zeros(6), None
         return np.zeros(6), _subtract(pieces, _hull(sh))
@@ -76,7 +76,7 @@ def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray,
         return v - (float(a @ v) / a_s) * s
 
     u_o, w_o = occ.u, occ.w
-    z0 = qv(O - occ.base)
+    z0 = qv(origin - occ.base)
     zeta0 = np.array([u_o @ z0, w_o @ z0])
     qe1, qe2 = qv(e1), qv(e2)
     G = np.array([[u_o @ qe1, u_o @ qe2], [w_o @ qe1, w_o @ qe2]])
@@ -96,7 +96,7 @@ def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray,
     # half-plane of its points in front (in disk coordinates).  A cylinder: each convex piece meets the
     # stadium in one convex set, whose lines cross the cylinder either all in front of the face or all
     # behind it (the face does not enter the solid); one ray from its centroid decides.
-    clip_h = (float(n @ u_o), float(n @ w_o), float(n @ (occ.base - O)) - eps) if L == 0.0 else None
+    clip_h = (float(n @ u_o), float(n @ w_o), float(n @ (occ.base - origin)) - eps) if L == 0.0 else None
     for pc in pieces:
         mp = [(z0x + g00 * x + g01 * y, z0y + g10 * x + g11 * y) for x, y in pc]
         if det < 0:
@@ -110,7 +110,7 @@ def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray,
             continue
         if dl < 1e-12 * R:
             mk = _poly_disc_moments(mp, 0.0, 0.0, R)
-            if mk[0] > 0.0 and (L == 0.0 or _in_front(mk, occ, s, O, e1, e2, H, zeta0)):
+            if mk[0] > 0.0 and (L == 0.0 or _in_front(mk, occ, s, origin, e1, e2, H, zeta0)):
                 mc += mk
             continue
         mk = np.zeros(6)
@@ -133,7 +133,7 @@ def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray,
         h1 = _clip(mp, dx, dy, -dl)  # zeta . d >= |delta|: the half-disk at delta
         if len(h1) >= 3:
             mk += _poly_disc_moments(h1, delta[0], delta[1], R)
-        if mk[0] > 0.0 and _in_front(mk, occ, s, O, e1, e2, H, zeta0):
+        if mk[0] > 0.0 and _in_front(mk, occ, s, origin, e1, e2, H, zeta0):
             mc += mk
     if mc[0] <= 0.0:
         return np.zeros(6), None
@@ -148,12 +148,12 @@ def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray,
     return np.array([jac * Ac, m[0], m[1], S[0, 0], S[0, 1], S[1, 1]]), None
 
 
-def _in_front(mk: np.ndarray, occ: RoundOccluder, s, O, e1, e2, H, zeta0) -> bool:
+def _in_front(mk: np.ndarray, occ: RoundOccluder, s, origin, e1, e2, H, zeta0) -> bool:
     """Whether the ray along ``s`` from the face point under the centroid of ``mk`` (cap space) meets
     the cylinder in front of the face (t > 0)."""
     zc = np.array([mk[1] / mk[0], mk[2] / mk[0]])
     xy = H @ (zc - zeta0)
-    X = O + xy[0] * e1 + xy[1] * e2
+    X = origin + xy[0] * e1 + xy[1] * e2
     a = occ.axis
     rel = X - occ.base
     sa = float(a @ s)

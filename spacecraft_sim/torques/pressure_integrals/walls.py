@@ -125,12 +125,18 @@ def _wall_pieces(wall: CircularWall, phis: float, C: np.ndarray):
         emit = sh_s[:, k] & (lo_s[:, k] > cur)
         if emit.any():
             r = rows[emit]
-            pa.append(a_[r]); pb.append(b_[r]); gi.append(cur_id[r]); hi_.append(loid_s[r, k])
+            pa.append(a_[r])
+            pb.append(b_[r])
+            gi.append(cur_id[r])
+            hi_.append(loid_s[r, k])
         adv = sh_s[:, k] & (hi_s[:, k] > cur)
         cur = np.where(adv, hi_s[:, k], cur)
         cur_id = np.where(adv, hiid_s[:, k], cur_id)
     r = rows[cur < y1]
-    pa.append(a_[r]); pb.append(b_[r]); gi.append(cur_id[r]); hi_.append(np.full(len(r), ID_Y1))
+    pa.append(a_[r])
+    pb.append(b_[r])
+    gi.append(cur_id[r])
+    hi_.append(np.full(len(r), ID_Y1))
     pa, pb, gi, hi_ = (np.concatenate(v) for v in (pa, pb, gi, hi_))
     # merge neighbouring sub-intervals whose piece has the same end functions (same integrand)
     if len(pa) > 1:
@@ -159,7 +165,7 @@ def _wall_samples(wall: CircularWall) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 def _wall_components(wall: CircularWall, s: np.ndarray, pl: _Plan, omega: np.ndarray | None) -> np.ndarray | None:
-    O, u, w, a, R = wall.origin, wall.u, wall.w, wall.a, wall.radius
+    origin, u, w, a, R = wall.origin, wall.u, wall.w, wall.a, wall.radius
     su, sw = float(s @ u), float(s @ w)
     sigma = math.hypot(su, sw)
     if sigma < 1e-12:
@@ -174,7 +180,7 @@ def _wall_components(wall: CircularWall, s: np.ndarray, pl: _Plan, omega: np.nda
         # polygons wholly beyond the wall's ends on the other side, or wholly behind the wall, are out
         # (lit wall points have 0 <= h . (X - O) <= R and |l . (X - O)| <= R, with h = s_h / |s_h| and
         # l = a x h; along the ray h . X grows and l . X stays)
-        rel_v = pl.pv - O
+        rel_v = pl.pv - origin
         va = rel_v @ a  # (NP, K)
         sa = float(s @ a)
         vs = (rel_v @ s - va * sa) / sigma
@@ -217,7 +223,7 @@ def _wall_components(wall: CircularWall, s: np.ndarray, pl: _Plan, omega: np.nda
     f[0, 13:16] = (Rk2[:, None] * e).T
     if omega is not None:
         exw = _cross(e, np.broadcast_to(omega, e.shape))
-        b0 = exw @ O  # r . (n x w) = b0 + y b1
+        b0 = exw @ origin  # r . (n x w) = b0 + y b1
         b1 = exw @ a
         f[0, 16:19] = (R * A * b0[:, None]).T
         f[1, 16:19] = (R * (A * b1[:, None] + a * b0[:, None])).T
