@@ -12,8 +12,8 @@ stages``) in one process and one process per node for each window.  For every ru
 real-time factor, the ratio to Basilisk, and its accuracy -- the largest difference, over the
 Table 2 marks (5, 10, ..., 45 min) and the three 3-1-2 angles, between its deviations from the
 untorqued twin (at the run's RK4 step) and those of a converged reference (plain loop, RK4 at
-0.01 s, against its own twin), in arcsec: the "all torques" column of Table 2.  Wall times are the graph's own (start to the last step,
-start-up excluded; the process start-up is printed apart).
+0.01 s, against its own twin), in arcsec: the "all torques" column of Table 2.  Wall times are the
+graph's own (start to the last step, start-up excluded; the process start-up is printed apart).
 
 ``--memory`` records 1 and 24 simulated hours (one process, streaming bag; samples every 1 s and
 the window messages left out, so that 24 h stay a few hundred MiB on disk) and prints the peak
@@ -44,13 +44,15 @@ def table2_error(t, q, twin_t, twin_q, ref_dev) -> float:
     idx = [int(np.argmin(np.abs(t - 60.0 * m))) for m in MARKS_MIN if 60.0 * m <= t[-1] + 1e-9]
     jdx = [int(np.argmin(np.abs(twin_t - t[i]))) for i in idx]
     dev = deviations(t[idx], q[idx], twin_q[jdx])
-    return max(float(np.max(np.abs(getattr(dev, a) - getattr(ref_dev, a)[: len(idx)]))) for a in ("d_theta", "d_phi", "d_psi")) / ARCSEC
+    return max(float(np.max(np.abs(getattr(dev, a) - getattr(ref_dev, a)[: len(idx)])))
+               for a in ("d_theta", "d_phi", "d_psi")) / ARCSEC
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "arrs.yaml"))
-    ap.add_argument("--duration", type=float, default=2700.0, help="simulated seconds (default 2700, the paper's 45 min)")
+    ap.add_argument("--duration", type=float, default=2700.0,
+                    help="simulated seconds (default 2700, the paper's 45 min)")
     ap.add_argument("--windows", default="0.1,1,10,60", help="windows of the windowed exchange, s")
     ap.add_argument("--layouts", default="single,multi")
     ap.add_argument("--sources", default="all", help="torque sources (default: all of the scenario)")
@@ -77,7 +79,8 @@ def main() -> int:
     def windowed(window: float):
         return base.with_overrides(step=f"{window} s", plant={**base.raw.get("plant", {}), "exchange": "stages"})
 
-    print(f"ARRS, {args.duration:g} s simulated, RK4 at 0.1 s, {n_src} torque sources: {', '.join(sorted(base.torques))}")
+    print(f"ARRS, {args.duration:g} s simulated, RK4 at 0.1 s, {n_src} torque sources: "
+          f"{', '.join(sorted(base.torques))}")
     t0 = time.perf_counter()
     ref_s = windowed(60.0).with_overrides(integration_step="0.01 s")
     reference, ref_twin = simulate(ref_s), simulate(ref_s, sources=[])
@@ -154,7 +157,8 @@ def memory(scenario_path: str, window: float, record_step: float = 1.0) -> int:
             d.setdefault("recorder", {}).update(record_step=f"{record_step} s", windows="none")
             path = Path(tmp) / "scenario.yaml"
             path.write_text(yaml.safe_dump(d))
-            cmd = [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--bag", f"{tmp}/bag", "--no-progress"]
+            cmd = [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--bag", f"{tmp}/bag",
+                   "--no-progress"]
             t0 = time.perf_counter()
             proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
             ps, peak = psutil.Process(proc.pid), 0

@@ -42,7 +42,8 @@ def main() -> int:
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "arrs.yaml"))
-    ap.add_argument("--duration", type=float, default=2700.0, help="simulated seconds (default 2700, the paper's 45 min)")
+    ap.add_argument("--duration", type=float, default=2700.0,
+                    help="simulated seconds (default 2700, the paper's 45 min)")
     ap.add_argument("--steps", default="1,2,5,10", help="exchange steps to try, s (comma-separated)")
     ap.add_argument("--hold", default="linear_inertial", help="plant.torque_hold of the long exchanges")
     args = ap.parse_args()

@@ -86,7 +86,8 @@ def _parser() -> argparse.ArgumentParser:
     d = sub.add_parser("deviations", help="attitude deviations of each torque against an untorqued twin")
     d.add_argument("scenario", nargs="?", help="scenario to run the campaign for")
     d.add_argument("--out", required=True, help="report folder (bags go in OUT/bags)")
-    d.add_argument("--combo", action="append", default=[], help="extra combination, e.g. residual_magnetic,eddy_current")
+    d.add_argument("--combo", action="append", default=[],
+                   help="extra combination, e.g. residual_magnetic,eddy_current")
     d.add_argument("--jobs", type=int, help="runs in parallel (default: the machine's cores)")
     d.add_argument("--layout", choices=("single", "multi"), default="single",
                    help="process layout of each run (single: one process, the default; multi: one per node)")

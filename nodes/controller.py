@@ -63,7 +63,8 @@ class ControllerNode(SimNode):
             roll = have[HORIZON].vector.x if needs_horizon else None
             m = self.controller.step(
                 t_next * 1e-9,
-                {"roll": roll, "b_body": vec(have[MAGNETOMETER].magnetic_field), "omega_body": vec(have[GYRO].angular_velocity)},
+                {"roll": roll, "b_body": vec(have[MAGNETOMETER].magnetic_field),
+                 "omega_body": vec(have[GYRO].angular_velocity)},
             )
             out = Vector3Stamped()
             set_stamp(out.header.stamp, t_next)

@@ -19,7 +19,8 @@ from pathlib import Path
 FIRST, LAST = 101, 232
 LOOPBACK_PROFILE = Path(__file__).with_name("fastdds_loopback.xml")
 """Fast DDS participant profile: UDPv4 on the loopback interface, no shared memory, no multicast."""
-USER_TRANSPORT_CHOICE = ("FASTDDS_BUILTIN_TRANSPORTS", "FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
+USER_TRANSPORT_CHOICE = ("FASTDDS_BUILTIN_TRANSPORTS", "FASTRTPS_DEFAULT_PROFILES_FILE",
+                         "FASTDDS_DEFAULT_PROFILES_FILE")
 """Environment variables by which a user chooses Fast DDS transports; the runner then keeps out."""
 
 

@@ -49,7 +49,8 @@ class EstimatorNode(SimNode):
         self.stream = TransitStream(build_filter(scenario), mappers, scenario.end_ns)
         self.unused = 0
         for m in mappers:
-            self.create_subscription(PointCloud2, contract.sensor(m), lambda msg, m=m: self.on_transits(m, msg), DATA_QOS)
+            self.create_subscription(PointCloud2, contract.sensor(m), lambda msg, m=m: self.on_transits(m, msg),
+                                     DATA_QOS)
         # last: the plant starts once this publisher is seen (wait_for_publishers), i.e. once this
         # node is built and listening
         self.pub = self.create_publisher(Odometry, contract.ESTIMATE, DATA_QOS)

@@ -249,7 +249,8 @@ class FoxgloveBridgeNode(SimNode):
         sec, nsec = divmod(t_ns + self.time_offset_ns, 1_000_000_000)
         self.transform.log(FrameTransform(timestamp=Timestamp(sec=sec, nsec=nsec), parent_frame_id=contract.ECI,
                                           child_frame_id=contract.BODY, translation=Vector3(x=0.0, y=0.0, z=0.0),
-                                          rotation=Quaternion(x=q.x, y=q.y, z=q.z, w=q.w)), log_time=t_ns + self.time_offset_ns)
+                                          rotation=Quaternion(x=q.x, y=q.y, z=q.z, w=q.w)),
+                           log_time=t_ns + self.time_offset_ns)
 
     def _resync(self) -> None:
         """Skip windows the bridge lost (best-effort subscriptions, a full queue, nobody watching):

@@ -230,7 +230,8 @@ def add_foxglove_bridge(specs: list[NodeSpec], scenario: Scenario, port: int, pe
         recorded = agena_topics(scenario)  # type: ignore[arg-type]
     else:
         recorded = recorded_topics(scenario)
-    window_topics = {contract.PLANT_TRAJECTORY, contract.ENV_STAGES, *(contract.torque_stages(s) for s in scenario.torques)}
+    window_topics = {contract.PLANT_TRAJECTORY, contract.ENV_STAGES,
+                     *(contract.torque_stages(s) for s in scenario.torques)}
     stages = windowed(scenario)
     raw = {t: ty for t, (ty, _last, _step) in recorded.items()
            if t != contract.CLOCK and t != contract.PLANT_STAGES and not (stages and t in window_topics)}

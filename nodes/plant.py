@@ -75,7 +75,8 @@ class PlantNode(PlantBase):
         self.dipoles: dict[int, np.ndarray] = {}
         self.fields: dict[int, np.ndarray] = {}
         if self.held_inputs:
-            self.dipole_sub = self.create_subscription(Vector3Stamped, contract.APPLIED_DIPOLE, self.on_dipole, DATA_QOS)
+            self.dipole_sub = self.create_subscription(Vector3Stamped, contract.APPLIED_DIPOLE, self.on_dipole,
+                                                       DATA_QOS)
             self.field_sub = self.create_subscription(MagneticField, contract.MAGNETIC_FIELD, self.on_field, DATA_QOS)
         self.env_probe = p("environment_probe")
         self.env_seen_ns = -1
@@ -117,7 +118,8 @@ class PlantNode(PlantBase):
                 "node 'environment' is silent (the torque nodes wait for it)"
             )
         needed_cmd = self.t_ns - (1 + self.command_lag) * self.step_ns
-        if self.command_lag >= 0 and "magnetic_actuator" in silent and needed_cmd >= 0 and self.command_seen_ns < needed_cmd:
+        if (self.command_lag >= 0 and "magnetic_actuator" in silent and needed_cmd >= 0
+                and self.command_seen_ns < needed_cmd):
             return (
                 f"no {contract.DIPOLE_COMMAND} stamped t = {needed_cmd * 1e-9:.3f} s within {timeout:g} s: "
                 "the controller is silent (node 'controller', or your external controller: see "

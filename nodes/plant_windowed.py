@@ -61,8 +61,8 @@ class WindowedPlantNode(PlantBase):
         self.stages_pub = self.create_publisher(Float64MultiArray, contract.PLANT_STAGES, DATA_QOS)
         self.trajectory_pub = self.create_publisher(Float64MultiArray, contract.PLANT_TRAJECTORY, DATA_QOS)
         self.torque_subs = {
-            s: self.create_subscription(Float64MultiArray, contract.torque_stages(s), lambda m, s=s: self.on_torque(s, m),
-                                        DATA_QOS)
+            s: self.create_subscription(Float64MultiArray, contract.torque_stages(s),
+                                        lambda m, s=s: self.on_torque(s, m), DATA_QOS)
             for s in self.sources
         }
         self.env_seen_ns = -1
@@ -87,7 +87,8 @@ class WindowedPlantNode(PlantBase):
                 missing.append(f"a publisher of {contract.torque_stages(source)} (node torque_{source})")
         n = self.trajectory_pub.get_subscription_count()
         if n < self.min_trajectory_subs:
-            missing.append(f"{self.min_trajectory_subs - n} more subscriber(s) to {contract.PLANT_TRAJECTORY} (the sensors)")
+            missing.append(f"{self.min_trajectory_subs - n} more subscriber(s) to {contract.PLANT_TRAJECTORY} "
+                           "(the sensors)")
         for name, sub in self.publisher_probes.items():
             if sub.get_publisher_count() < 1:
                 missing.append(f"a publisher of {name}")
@@ -110,7 +111,8 @@ class WindowedPlantNode(PlantBase):
         silent = [s for s in self.sources if s not in self.answers]
         if self.steps >= 0 and silent:
             names = ", ".join(f"'torque_{s}' ({contract.torque_stages(s)})" for s in silent)
-            return f"no torque for the window at t = {t:.3f} s (pass {self.plant.passes}) within {timeout:g} s from node(s) {names}"
+            return (f"no torque for the window at t = {t:.3f} s (pass {self.plant.passes}) within {timeout:g} s "
+                    f"from node(s) {names}")
         return self.stalled()
 
     # --- inputs -------------------------------------------------------------------------------

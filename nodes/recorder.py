@@ -204,7 +204,8 @@ class WindowRecords:
                               *(contract.torque_stages(s) for s in sources)}
         eci = {"header.frame_id": contract.ECI}
         self.state_t = CdrTemplate(Odometry, {"header.frame_id": contract.ECI, "child_frame_id": contract.BODY},
-                                   ["pose.pose.orientation.w", *vf("pose.pose.orientation"), *vf("twist.twist.angular")])
+                                   ["pose.pose.orientation.w", *vf("pose.pose.orientation"),
+                                    *vf("twist.twist.angular")])
         self.orbit_t = CdrTemplate(Odometry, {"header.frame_id": contract.ECI, "child_frame_id": contract.ECI,
                                               "pose.pose.orientation.w": 1.0},
                                    [*vf("pose.pose.position"), *vf("twist.twist.linear")])
@@ -274,9 +275,11 @@ class WindowRecords:
             "twist.twist.linear.x": e[:, 3], "twist.twist.linear.y": e[:, 4], "twist.twist.linear.z": e[:, 5]})))
         out.append((contract.MAGNETIC_FIELD, self.field_t.many(stamps, {
             "magnetic_field.x": e[:, 6], "magnetic_field.y": e[:, 7], "magnetic_field.z": e[:, 8]})))
-        out.append((contract.SUN_DIRECTION, self.vector_t.many(stamps, {"vector.x": e[:, 9], "vector.y": e[:, 10], "vector.z": e[:, 11]})))
+        out.append((contract.SUN_DIRECTION, self.vector_t.many(stamps, {
+            "vector.x": e[:, 9], "vector.y": e[:, 10], "vector.z": e[:, 11]})))
         out.append((contract.SOLAR_PRESSURE, self.pressure_t.many(stamps, {"fluid_pressure": e[:, 12]})))
-        out.append((contract.AIR_VELOCITY, self.vector_t.many(stamps, {"vector.x": e[:, 13], "vector.y": e[:, 14], "vector.z": e[:, 15]})))
+        out.append((contract.AIR_VELOCITY, self.vector_t.many(stamps, {
+            "vector.x": e[:, 13], "vector.y": e[:, 14], "vector.z": e[:, 15]})))
         out.append((contract.DYNAMIC_PRESSURE, self.pressure_t.many(stamps, {"fluid_pressure": e[:, 16]})))
         write = self.rec.writer.write
         for n, stamp in enumerate(stamps.tolist()):

@@ -124,7 +124,8 @@ class RunResult:
             n = np.array(p["orbit_normal"])
 
             def angle(q: Any) -> float:
-                return math.degrees(math.acos(max(-1.0, min(1.0, float(quat.rotate(np.array(q), [0.0, 1.0, 0.0]) @ n)))))
+                cos = float(quat.rotate(np.array(q), [0.0, 1.0, 0.0]) @ n)
+                return math.degrees(math.acos(max(-1.0, min(1.0, cos))))
 
             lines.append(f"spin axis:         {angle(p['q']):.4f} deg from the orbit normal "
                          f"({angle(p['q0']):.4f} deg at t = 0)")
@@ -418,7 +419,8 @@ def _run_multi(
             while True:
                 monitor.spin()
                 # Until the first step is done the plant's start-up waits apply (matching, then t = 0).
-                watchdog = (scenario.plant["input_timeout"] if progress_t > 0.0 else 2 * STARTUP_TIMEOUT) + WATCHDOG_MARGIN
+                watchdog = ((scenario.plant["input_timeout"] if progress_t > 0.0 else 2 * STARTUP_TIMEOUT)
+                            + WATCHDOG_MARGIN)
                 if monitor.t_s > progress_t:
                     progress_t, progress_at = monitor.t_s, time.monotonic()
                 elif procs["plant"].poll() is None and time.monotonic() - progress_at > watchdog:

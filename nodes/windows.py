@@ -52,6 +52,7 @@ def unpack(msg: Float64MultiArray) -> Window:
         raise ValueError("not a window message (msgs_doc/topics/windows.md): data_offset 4 and two dims expected")
     n, c = int(msg.layout.dim[0].size), int(msg.layout.dim[1].size)
     sec, nsec, pass_index, steps = data[:HEADER]
-    return Window(int(sec) * 1_000_000_000 + int(nsec), int(pass_index), int(steps), data[off:off + n * c].reshape(n, c))
+    return Window(int(sec) * 1_000_000_000 + int(nsec), int(pass_index), int(steps),
+                  data[off:off + n * c].reshape(n, c))
 
 

@@ -39,10 +39,10 @@ class EnvironmentConfig:
     :func:`~spacecraft_sim.timescales.parse_epoch` takes (converted on construction).
     ``field_model``: ``"igrf"`` (IGRF-14, degree 13), ``"dipole"`` (tilted IGRF dipole),
     ``"centred_dipole"`` (axial, g10 only), ``"simplified_eq1"`` (seed 001's Eq. (1) in the orbit
-    frame of a circular orbit: :func:`~spacecraft_sim.electromagnet.simplified_field_eci`) or ``"none"``.  ``shadow``: ``"cylindrical"``,
-    ``"conical"`` or ``"none"``.  ``atmosphere``: ``"exponential"`` (Vallado Table 8-4 at the
-    WGS-84 geodetic height) or ``"none"``.  ``j2``: secular J2 drift of the orbit's angles
-    (off by default: seed 000 flies a two-body orbit).
+    frame of a circular orbit: :func:`~spacecraft_sim.electromagnet.simplified_field_eci`) or
+    ``"none"``.  ``shadow``: ``"cylindrical"``, ``"conical"`` or ``"none"``.  ``atmosphere``:
+    ``"exponential"`` (Vallado Table 8-4 at the WGS-84 geodetic height) or ``"none"``.  ``j2``:
+    secular J2 drift of the orbit's angles (off by default: seed 000 flies a two-body orbit).
     """
 
     epoch: Epoch | str

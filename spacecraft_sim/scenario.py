@@ -133,20 +133,25 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
             )
     for pressure in ("solar_pressure", "aerodynamic"):
         if pressure in d["torques"] and d["spacecraft"]["surfaces"] is None:
-            raise ScenarioError("spacecraft.surfaces", f"missing (required by torques.{pressure}; 'arrs' for the built-in ARRS)")
+            raise ScenarioError("spacecraft.surfaces",
+                                f"missing (required by torques.{pressure}; 'arrs' for the built-in ARRS)")
     if d["controller"] is not None:
         if "magnetic_actuator" not in d["torques"]:
             raise ScenarioError("controller", "needs torques.magnetic_actuator (the coils it commands)")
         if d["controller"]["type"] != "external":
             for needed in ("magnetometer", "gyro"):
                 if needed not in d["sensors"]:
-                    raise ScenarioError(f"sensors.{needed}", f"missing (required by controller: {d['controller']['type']})")
+                    raise ScenarioError(f"sensors.{needed}",
+                                        f"missing (required by controller: {d['controller']['type']})")
                 if abs(d["sensors"][needed]["rate"] * step - 1.0) > 1e-9:
-                    raise ScenarioError(f"sensors.{needed}.rate", "must equal the exchange rate (the controller runs every step)")
+                    raise ScenarioError(f"sensors.{needed}.rate",
+                                        "must equal the exchange rate (the controller runs every step)")
             if "spinner_horizon" not in d["sensors"]:
-                raise ScenarioError("sensors.spinner_horizon", f"missing (required by controller: {d['controller']['type']})")
+                raise ScenarioError("sensors.spinner_horizon",
+                                    f"missing (required by controller: {d['controller']['type']})")
     elif "magnetic_actuator" in d["torques"]:
-        raise ScenarioError("torques.magnetic_actuator", "needs a controller section (type: external for a user's node)")
+        raise ScenarioError("torques.magnetic_actuator",
+                            "needs a controller section (type: external for a user's node)")
     if d["plant"]["exchange"] == "stages":
         h = d["integration_step"] if d["integration_step"] is not None else d["step"]
         if round(h * 1e9) % 2:
@@ -189,7 +194,8 @@ def _check_seed001(d: dict[str, Any]) -> None:
     sc = d["spacecraft"]
     if (sc["initial"] is None) == (sc["initial_misalignment"] is None):
         raise ScenarioError("spacecraft.initial", "give exactly one of initial (a spinner) and initial_misalignment")
-    circular = d["orbit"]["altitude"] is not None or (d["orbit"]["semi_major_axis"] is not None and not d["orbit"]["eccentricity"])
+    circular = d["orbit"]["altitude"] is not None or (d["orbit"]["semi_major_axis"] is not None
+                                                      and not d["orbit"]["eccentricity"])
     if d["environment"]["magnetic_field"] == "simplified_eq1" and not circular:
         raise ScenarioError("environment.magnetic_field", "simplified_eq1 needs a circular orbit (orbit.altitude)")
     if sc["initial_misalignment"] is not None:
@@ -295,7 +301,8 @@ def loads(text: str, *, path: str = "") -> Scenario:
         raise ScenarioError(exc.path, exc.message) from None
     except yaml.reader.ReaderError as exc:
         line = text[: exc.position].count("\n") + 1
-        raise ScenarioError("", f"not valid YAML at line {line}: character #x{exc.character:04x} is not allowed") from None
+        raise ScenarioError("", f"not valid YAML at line {line}: character #x{exc.character:04x} "
+                                "is not allowed") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

@@ -81,12 +81,14 @@ def check_estimator(d: dict[str, Any]) -> None:
     if d.get("estimator") is None:
         return
     if d["plant"]["exchange"] != "stages":
-        raise ScenarioError("estimator", "needs plant.exchange: stages (the mappers' transits at every integration step)")
+        raise ScenarioError("estimator",
+                            "needs plant.exchange: stages (the mappers' transits at every integration step)")
     if "star_mapper" not in d["sensors"]:
         raise ScenarioError("sensors.star_mapper", "missing (required by estimator)")
     missing = [s for s in torque_subset(d["estimator"]["torques"]) if s not in d["torques"]]
     if missing:
-        raise ScenarioError("estimator.torques", f"{missing[0]} is not among the scenario's torques (its coefficients come from there)")
+        raise ScenarioError("estimator.torques",
+                            f"{missing[0]} is not among the scenario's torques (its coefficients come from there)")
     est = _names(d["estimator"]["estimate"])
     model = d["estimator"]["eddy_model"] or (d["torques"].get("eddy_current") or {}).get("model")
     if "eddy_k" in est and model != "sphere":

@@ -52,7 +52,8 @@ ENV_COLUMNS = (
     "solar_pressure", "air_x", "air_y", "air_z", "dynamic_pressure",
 )
 """``/env/stages``: one row per point of the window's half-step grid ``t0 + j h / 2``, ``j = 0..2 steps``."""
-ENV_FIELDS = {"r": 0, "v": 3, "b_eci": 6, "sun_direction": 9, "solar_pressure": 12, "air_velocity": 13, "dynamic_pressure": 16}
+ENV_FIELDS = {"r": 0, "v": 3, "b_eci": 6, "sun_direction": 9, "solar_pressure": 12, "air_velocity": 13,
+              "dynamic_pressure": 16}
 """Environment field -> first column in ``ENV_COLUMNS`` (3 columns for vectors, 1 for scalars)."""
 
 
@@ -91,7 +92,8 @@ def _derivative(x: Array, torque: Array, inertia: Array, inv_inertia: Array) -> 
 
 
 @njit(cache=True)
-def rk4_window(x0: Array, h: float, torques: Array, inertia: Array, inv_inertia: Array) -> tuple[Array, Array]:  # pragma: no cover
+def rk4_window(x0: Array, h: float, torques: Array, inertia: Array,
+               inv_inertia: Array) -> tuple[Array, Array]:  # pragma: no cover
     """Integrate ``M = len(torques)`` RK4 steps from ``x0`` with the given stage torques
     ``(M, 4, 3)``; returns the states at the steps ``(M + 1, 7)`` and the stage states ``(M, 4, 7)``
     (quaternions of the stage states normalised, as the torque sources see them)."""
@@ -160,7 +162,8 @@ class WindowedPlant:
         zero = np.zeros((steps, 4, 3))
         _, free = rk4_window(self.x, h, zero, self.inertia, self.inv_inertia)
         held = quat.rotate_inverse_many(free.reshape(-1, 7)[:, :4], np.broadcast_to(self._torque_eci, (4 * steps, 3)))
-        _, stages = rk4_window(self.x, h, np.ascontiguousarray(held.reshape(steps, 4, 3)), self.inertia, self.inv_inertia)
+        _, stages = rk4_window(self.x, h, np.ascontiguousarray(held.reshape(steps, 4, 3)), self.inertia,
+                               self.inv_inertia)
         return stages
 
     def begin(self, steps: int | None = None) -> Array:
@@ -239,5 +242,5 @@ def env_rows(sample: object) -> np.ndarray:
 
 def env_at(rows: np.ndarray, j: int) -> SimpleNamespace:
     """The environment of one half-step grid row of ``/env/stages`` (``j``), as a sensor reads it."""
-    return SimpleNamespace(**{name: rows[j, col] if name in ("solar_pressure", "dynamic_pressure") else rows[j, col:col + 3]
-                              for name, col in ENV_FIELDS.items()})
+    return SimpleNamespace(**{name: rows[j, col] if name in ("solar_pressure", "dynamic_pressure")
+                              else rows[j, col:col + 3] for name, col in ENV_FIELDS.items()})

@@ -80,7 +80,8 @@ def test_graph_out_writes_every_kind(tmp_path):
     root = Path(__file__).resolve().parents[1]
     for name, external in (("tether", False), ("agena_a", True), ("arrs", True)):
         out = tmp_path / name
-        res = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "graph", str(root / "scenarios" / f"{name}.yaml"),
+        res = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "graph",
+                              str(root / "scenarios" / f"{name}.yaml"),
                               "--out", str(out), "--bag", str(tmp_path / f"{name}-bag")],
                              capture_output=True, text=True, timeout=120)
         assert res.returncode == 0, res.stderr

@@ -59,5 +59,6 @@ def bag_location(bag: str | None, scenario_name: str, runs: Path = Path("runs"))
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
         raise BagLocationError(f"cannot write the bag at {where!r}: {reason}") from None
     if free < MIN_FREE_BYTES:
-        raise BagLocationError(f"only {free / 2**20:.0f} MiB free at {path}; a bag needs room (free some, or --bag elsewhere)")
+        raise BagLocationError(f"only {free / 2**20:.0f} MiB free at {path}; a bag needs room "
+                               "(free some, or --bag elsewhere)")
     return path

@@ -146,7 +146,8 @@ def report_text(after: AgenaHistory, before: AgenaHistory | None = None) -> str:
         last = min(last, last_b)
         m_after, _ = measures(after, first, last)
         m_before, _ = measures(before, first, last)
-        lines.append(f"orbits {first}-{last} from the data orbit's start, deg   half peak-to-peak            max |angle|")
+        lines.append(f"orbits {first}-{last} from the data orbit's start, deg   half peak-to-peak"
+                     "            max |angle|")
         lines.append("            before    after   cut            before    after")
         for i, lab in enumerate(labels):
             b, a = math.degrees(m_before["half_pp"][i]), math.degrees(m_after["half_pp"][i])
@@ -156,7 +157,8 @@ def report_text(after: AgenaHistory, before: AgenaHistory | None = None) -> str:
     else:
         lines.append(f"orbits {first}-{last} from the data orbit's start, deg   half peak-to-peak   max |angle|")
         for i, lab in enumerate(labels):
-            lines.append(f"  {lab:8s} {math.degrees(m_after['half_pp'][i]):10.4f} {math.degrees(m_after['max'][i]):14.4f}")
+            lines.append(f"  {lab:8s} {math.degrees(m_after['half_pp'][i]):10.4f} "
+                         f"{math.degrees(m_after['max'][i]):14.4f}")
     lines += eigenvalue_lines(s)
     for name, h in (("this run", after), ("before", before)):
         if h is None:

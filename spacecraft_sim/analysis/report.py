@@ -198,7 +198,8 @@ def write_report(
         lines += ["## Figures", ""] + [f"![{f.stem}](figures/{f.name})" for f in figures] + [""]
 
     if scenario_path is not None:
-        assumed = [ln.strip() for ln in Path(scenario_path).read_text().splitlines() if "ASSUMED" in ln or "FITTED" in ln]
+        assumed = [ln.strip() for ln in Path(scenario_path).read_text().splitlines()
+                   if "ASSUMED" in ln or "FITTED" in ln]
         if assumed:
             lines += ["## Assumptions that differ from or go beyond the paper", "",
                       f"From `{scenario_path}` (each line marked ASSUMED or FITTED there; the reasons are in the "

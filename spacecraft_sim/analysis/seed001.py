@@ -76,7 +76,8 @@ def magnet_report(t: Array, x: Array, b_eci: Array, moment: float, inertia: Arra
         amplitude_ratio=float(np.abs(osc.peak_values / psi0 - 1.0).max()) if psi0 > 0 else math.inf,
         frequency=osc.frequency, natural_frequency=em.natural_frequency(moment, float(field[span].mean()), i1),
         pendulum_factor=factor, swing_ratio_max=float(np.abs(ratio - 1.0).max()), swing_ratio_mean=float(ratio.mean()),
-        hold_note_field=em.hold_stiffness(moment, NOTE_HOLD_FIELD), hold_max=em.hold_stiffness(moment, float(field.max())),
+        hold_note_field=em.hold_stiffness(moment, NOTE_HOLD_FIELD),
+        hold_max=em.hold_stiffness(moment, float(field.max())),
     )
 
 
@@ -91,13 +92,14 @@ def magnet_text(r: MagnetReport, name: str = "") -> str:
         (f"oscillation amplitude:      {r.amplitude * deg:.4f} deg (largest peak of psi) against psi0 "
          f"{r.psi0 * deg:.4f} deg: aligned, it still swings (conclusion 2)"),
         f"swing frequency (mean):     {r.frequency:.5e} rad/s",
-        f"sqrt(M |B| / I1):           {r.natural_frequency:.5e} rad/s at the mean |B| = {np.mean(r.field) / GAUSS:.4f} G "
-        f"(the note: 3.2e-2 rad/s)",
+        f"sqrt(M |B| / I1):           {r.natural_frequency:.5e} rad/s at the mean |B| = "
+        f"{np.mean(r.field) / GAUSS:.4f} G (the note: 3.2e-2 rad/s)",
         f"pendulum factor 2K(k)/pi:   {r.pendulum_factor:.5f} (k = sin(psi0/2)); predicted "
         f"{r.natural_frequency / r.pendulum_factor:.5e} rad/s",
         f"swing by swing:             frequency / (local sqrt(M|B|/I1) / factor) = {r.swing_ratio_mean:.4f} mean, "
         f"{100 * r.swing_ratio_max:.2f} % largest deviation",
-        f"inertial hold stiffness:    M x 0.7 G = {r.hold_note_field:.1f} N m/rad = {r.hold_note_field / KGF_M:.2f} kgf m/rad "
+        f"inertial hold stiffness:    M x 0.7 G = {r.hold_note_field:.1f} N m/rad = "
+        f"{r.hold_note_field / KGF_M:.2f} kgf m/rad "
         f"(the note: {NOTE_HOLD_KGF_M:g} kg-m/rad, {100 * (r.hold_note_field / KGF_M / NOTE_HOLD_KGF_M - 1):+.1f} %); "
         f"M max|B| = {r.hold_max:.1f} N m/rad = {r.hold_max / KGF_M:.2f} kgf m/rad along this run",
         f"  an inertial hold sees psi sweep through every angle each orbit and must supply up to M |B| = "
@@ -219,7 +221,8 @@ def tether_text(r: TetherReport, name: str = "") -> str:
     lines = [
         f"# Extensible tether{': ' + name if name else ''} (seed 001, Eades)",
         "",
-        f"theta_set {r.theta_set * deg:+.2f} deg (quadrant {quadrant}): K_sigma = {r.k_sigma:+.5f}, K_tau = {r.k_tau:.5f}",
+        f"theta_set {r.theta_set * deg:+.2f} deg (quadrant {quadrant}): K_sigma = {r.k_sigma:+.5f}, "
+        f"K_tau = {r.k_tau:.5f}",
         f"quadrant rule (Discussion): {word[r.direction_rule]}; the run: {word[r.direction_seen]} "
         f"(sigma {r.sigma[0]:.4f} -> {r.sigma[-1]:.4f} over {r.phi[-1]:.3f} rad of orbit)"
         + ("" if r.direction_rule == r.direction_seen else "  DIFFERS"),
@@ -227,13 +230,15 @@ def tether_text(r: TetherReport, name: str = "") -> str:
         "(45 deg: in, 135: out, 225: in, 315: out)",
         f"Eq. (7)  sigma = sigma0 exp(K_sigma phi):  max |sigma / law - 1| = {r.sigma_error:.3e}",
         f"theta held:                              max |theta - theta_set| = {r.theta_error * deg:.4f} deg",
-        f"Eq. (8)  tau_sigma = K_tau sigma:          the commands, max |tau / (K_tau sigma) - 1| = {r.tau_law_error:.3e}; "
+        f"Eq. (8)  tau_sigma = K_tau sigma:          the commands, max |tau / (K_tau sigma) - 1| = "
+        f"{r.tau_law_error:.3e}; "
         f"against Eqs. (7)+(8) in phi: {r.tau_closed_error:.3e}",
         f"Eq. (10) sigma' = K_sigma sigma:           max |sigma' / (K_sigma sigma) - 1| = {r.rate_error:.3e}",
         "Eq. (9)  t = ln(sigma / sigma0) / (K_sigma phi1_dot)  (the printed 1/(K_sigma phi) is the rate):",
     ]
     for level, t_run, t_eq9 in r.eq9:
-        lines.append(f"  sigma = {level:.2f}: reached at {t_run:9.1f} s, Eq. (9) {t_eq9:9.1f} s ({100 * (t_run / t_eq9 - 1):+.3f} %)")
+        lines.append(f"  sigma = {level:.2f}: reached at {t_run:9.1f} s, Eq. (9) {t_eq9:9.1f} s "
+                     f"({100 * (t_run / t_eq9 - 1):+.3f} %)")
     if not r.eq9:
         lines.append("  (no level between sigma0 and the end reached)")
     roots = ", ".join(f"{z.real:+.3f}{z.imag:+.3f}i" if abs(z.imag) > 1e-12 else f"{z.real:+.3f}" for z in r.roots)
@@ -242,8 +247,9 @@ def tether_text(r: TetherReport, name: str = "") -> str:
                  + ("stable -- the O(lambda) terms Eqs. (7)-(8) neglect leave O(lambda) errors that decay"
                     if stable else f"UNSTABLE -- deviations grow as exp({p:.3f} phi)"))
     if not stable:
-        lines.append("  why: on reel-in K_sigma < 0 and the roots sum to -4 K_sigma > 0; the law is exact only to first "
-                     "order in lambda = l / r1, and the neglected terms of Delta^-3 seed a deviation the law amplifies")
+        lines.append("  why: on reel-in K_sigma < 0 and the roots sum to -4 K_sigma > 0; the law is exact only to "
+                     "first order in lambda = l / r1, and the neglected terms of Delta^-3 seed a deviation the law "
+                     "amplifies")
     for bound, phi_at, sigma_at in r.leaves:
         lines.append(f"  leaves the law by {bound * deg:g} deg at phi = {phi_at:.3f} rad "
                      f"(t = {phi_at / r.orbit_rate:.0f} s, sigma = {sigma_at:.4f})")

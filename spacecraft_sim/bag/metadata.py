@@ -1,7 +1,8 @@
 """A bag's folder and its YAML texts, read and written: the ``metadata.yaml`` a bag is closed with
 (:func:`bag_metadata`, :func:`write_metadata_yaml`, rosbag2 Jazzy's version 9), and, when a bag is
-read, where its MCAP file is, metadata.yaml, the channels' QoS and the ``rosbag2`` metadata record, each read within :mod:`spacecraft_sim.yamlsafe`'s bounds (a damaged or
-hostile text is a problem in the report, not a crash)."""
+read, where its MCAP file is, metadata.yaml, the channels' QoS and the ``rosbag2`` metadata record,
+each read within :mod:`spacecraft_sim.yamlsafe`'s bounds (a damaged or hostile text is a problem in
+the report, not a crash)."""
 
 from __future__ import annotations
 

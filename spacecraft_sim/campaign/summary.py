@@ -163,7 +163,7 @@ def write_summary(table: Any, spec: Any, plots: bool = True) -> Path:
         if plots:
             from .plots import write_plots
 
-            write_plots(ok, spec, shown, {q: s for q, s in zip(names, all_stats, strict=True)}, rho, table.out / "plots")
+            write_plots(ok, spec, shown, dict(zip(names, all_stats, strict=True)), rho, table.out / "plots")
     if len(failed):
         lines += ["", "Failed samples:", ""] + [f"- {int(r['sample'])}: {r['error']}" for _, r in failed.iterrows()]
     path = table.out / "summary.md"

@@ -16,11 +16,11 @@ small disturbances.  Both measurements the controller has are *linear* in it, at
 So a linear Kalman filter with time-varying measurement rows ``B(t)``, ``z_o(t)`` cannot diverge by
 linearisation, whatever the error (0 to 180 deg).  The unit norm is not imposed (a pseudo-measurement
 linearised at an early, wrong estimate locks in the wrong sign of the component the measurements do
-not yet see); the three components are found from the measurements alone.  The field's direction turns twice per orbit and has an out-of-plane part
-(inclination and dipole tilt), so the three components are observable in a fraction of an orbit, and
-the sign of ``s . W`` (axis near the orbit normal or near its opposite) comes from the out-of-plane
-field, which the roll sensor alone could never give (``s`` and its mirror in the orbit plane have
-the same roll history).
+not yet see); the three components are found from the measurements alone.  The field's direction
+turns twice per orbit and has an out-of-plane part (inclination and dipole tilt), so the three
+components are observable in a fraction of an orbit, and the sign of ``s . W`` (axis near the orbit
+normal or near its opposite) comes from the out-of-plane field, which the roll sensor alone could
+never give (``s`` and its mirror in the orbit plane have the same roll history).
 
 Law (:func:`acquisition_torque`, :func:`precession_dipole`).  The torque that turns ``s`` toward the
 orbit normal ``W`` along the great circle, ``T = H (theta / tau) d``, ``d`` the unit tangent at ``s``
@@ -104,7 +104,8 @@ class SpinAxisVectorFilter:
         return math.sqrt(max(0.0, float(np.linalg.eigvalsh(self.P)[-1])))
 
 
-def acquisition_torque(s: Array, target: Array, h: float, time_constant: float, reference: Array) -> tuple[Array, float]:
+def acquisition_torque(s: Array, target: Array, h: float, time_constant: float,
+                       reference: Array) -> tuple[Array, float]:
     """Desired torque (eci, N m) turning the unit axis ``s`` toward the unit ``target`` along the great
     circle at the rate ``theta / time_constant``, and ``theta`` (rad).
 

@@ -99,7 +99,8 @@ class CaseResult:
 
     @property
     def settled(self) -> bool:
-        return math.isfinite(self.settling_time) and self.settling_time <= self.orbits_run * self.orbit_period - HOLD_ORBITS * self.orbit_period
+        return (math.isfinite(self.settling_time)
+                and self.settling_time <= self.orbits_run * self.orbit_period - HOLD_ORBITS * self.orbit_period)
 
 
 def recorded(scenario: Scenario, traj: Any) -> RecordedRun:
@@ -152,7 +153,8 @@ def table(results: Sequence[CaseResult], cases: Sequence[Case]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m spacecraft_sim.control.robustness", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m spacecraft_sim.control.robustness",
+                                 description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default=str(SHIPPED))
     ap.add_argument("--case", action="append", help="case name (or a unique start of it); repeatable")
     ap.add_argument("--orbits", type=float, help="length of every run (default: per case)")

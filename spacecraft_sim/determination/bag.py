@@ -77,8 +77,9 @@ def summarize(stamps: Array, q: Array, omega: Array, cov: Array, truth_q: Array,
     e = err[late, :3]
     nees = np.einsum("ki,ki->k", err[late], np.linalg.solve(cov[late], err[late][:, :, None])[:, :, 0])
     lo, hi = chi2.ppf([0.025, 0.975], 6 * n) / n
-    return Summary(len(stamps), float(stamps[first] * 1e-9), n, float(np.max(np.abs(e))), float(np.sqrt(np.mean(e ** 2))),
-                   float(np.max(3.0 * sig[late, :3])), float(np.mean(nees)), (float(lo), float(hi)))
+    return Summary(len(stamps), float(stamps[first] * 1e-9), n, float(np.max(np.abs(e))),
+                   float(np.sqrt(np.mean(e ** 2))), float(np.max(3.0 * sig[late, :3])), float(np.mean(nees)),
+                   (float(lo), float(hi)))
 
 
 @dataclass
@@ -155,8 +156,9 @@ def _score(rows: list[tuple[int, Array, Array, Array]], truth: dict[int, tuple[A
     stamps = np.array([r[0] for r in rows], dtype=np.int64)
     tq = np.array([truth[int(s)][0] for s in stamps]).reshape(-1, 4)
     tw = np.array([truth[int(s)][1] for s in stamps]).reshape(-1, 3)
-    return summarize(stamps, np.array([r[1] for r in rows]).reshape(-1, 4), np.array([r[2] for r in rows]).reshape(-1, 3),
-                     np.array([r[3] for r in rows]).reshape(-1, 6, 6), tq, tw)
+    return summarize(stamps, np.array([r[1] for r in rows]).reshape(-1, 4),
+                     np.array([r[2] for r in rows]).reshape(-1, 3), np.array([r[3] for r in rows]).reshape(-1, 6, 6),
+                     tq, tw)
 
 
 def _stamp(m: object) -> int:
@@ -203,7 +205,8 @@ def estimate_bag(path: str | Path, torques: str | None = None, process_noise: st
                 o, w = m.pose.pose.orientation, m.twist.twist.angular
                 q = np.array([o.w, o.x, o.y, o.z])
                 recorded.append((stamp, q, np.array([w.x, w.y, w.z]),
-                                 covariance_from_odometry(q, np.asarray(m.pose.covariance), np.asarray(m.twist.covariance))))
+                                 covariance_from_odometry(q, np.asarray(m.pose.covariance),
+                                                          np.asarray(m.twist.covariance))))
             else:
                 data = bytes(m.data)
                 rows = [TRANSIT.unpack_from(data, i * TRANSIT.size) for i in range(int(m.width))]

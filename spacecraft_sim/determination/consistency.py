@@ -36,7 +36,8 @@ Array = NDArray[np.float64]
 def transits_of(scenario: Scenario, truth: Trajectory, seed: int) -> tuple[list[Observation], list[int]]:
     """The scenario's mappers along ``truth`` (its integration grid) with the mapper streams seeded
     by ``seed``, as the graph's mapper nodes find them (every integration step), time-sorted."""
-    env = HalfStepEnvironment(environment_model(scenario), scenario.integration_step_ns).take(2 * np.arange(len(truth.t)))
+    env = HalfStepEnvironment(environment_model(scenario), scenario.integration_step_ns).take(
+        2 * np.arange(len(truth.t)))
     rows = []
     for name, kind in MAPPERS.items():
         if name not in scenario.sensors:

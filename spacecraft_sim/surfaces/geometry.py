@@ -200,7 +200,8 @@ def compile_geometry(parts: Sequence[Part]) -> Geometry:
             nrm = np.asarray(p.normal)
             faces.append(_polygon_face(item, f"{p.name}.front", v, nrm, p.front_optics))
             if p.two_sided:
-                faces.append(_polygon_face(item, f"{p.name}.back", v[::-1].copy(), -nrm, p.back_optics or p.front_optics))
+                faces.append(_polygon_face(item, f"{p.name}.back", v[::-1].copy(), -nrm,
+                                           p.back_optics or p.front_optics))
             occ.append(_plate_occluder(item, v, nrm))
             reach = max(reach, float(np.max(np.linalg.norm(v, axis=1))))
             item += 1

@@ -153,7 +153,8 @@ class Optics:
             return OpticsSpec.model_validate(d).build()
         except ValidationError as exc:
             err = first_error(exc)
-            raise SurfaceModelError(f"{where}.{err.path}: {err.message}" if err.path else f"{where}: {err.message}") from None
+            raise SurfaceModelError(f"{where}.{err.path}: {err.message}" if err.path
+                                    else f"{where}: {err.message}") from None
 
     def as_dict(self) -> dict[str, float]:
         return {"absorbed": self.absorbed, "specular": self.specular, "diffuse": self.diffuse}

@@ -272,7 +272,8 @@ def warm_up(scenario: Any) -> None:
                             air_velocity=np.array([[-7.6e3, 0.0, 0.0]]), dynamic_pressure=np.array([1.0]))
     for name in ("solar_pressure", "aerodynamic"):
         if name in scenario.torques:
-            build_source(name, source_params(name, scenario)).batch(np.array([[1.0, 0.0, 0.0, 0.0]]), np.zeros((1, 3)), probe)
+            build_source(name, source_params(name, scenario)).batch(np.array([[1.0, 0.0, 0.0, 0.0]]),
+                                                                    np.zeros((1, 3)), probe)
 
 
 def source_params(name: str, scenario: Any) -> dict[str, Any]:

@@ -122,10 +122,13 @@ def test_garbage_metadata_is_a_problem_of_the_bag_and_recover_rewrites_it(tmp_pa
 NOT_MCAP = {
     "empty": (b"", "it is empty"),
     "8 bytes": (MAGIC, "it ends after 8 bytes, before its Header record is complete"),
-    "bad magic": (b"PK\x03\x04" + bytes(60), "it does not start with the MCAP magic (it starts with 50 4b 03 04 00 00 00 00)"),
-    "huge header length": (MAGIC + b"\x01" + (2**63 - 1).to_bytes(8, "little"), "it ends after 17 bytes, before its Header"),
+    "bad magic": (b"PK\x03\x04" + bytes(60),
+                  "it does not start with the MCAP magic (it starts with 50 4b 03 04 00 00 00 00)"),
+    "huge header length": (MAGIC + b"\x01" + (2**63 - 1).to_bytes(8, "little"),
+                           "it ends after 17 bytes, before its Header"),
     "garbage header": (MAGIC + b"\x01" + (8).to_bytes(8, "little") + b"\xff" * 8, "its Header record is unreadable"),
-    "no header": (MAGIC + b"\x05" + (0).to_bytes(8, "little") + bytes(8), "its first record is not a Header (opcode 0x05)"),
+    "no header": (MAGIC + b"\x05" + (0).to_bytes(8, "little") + bytes(8),
+                  "its first record is not a Header (opcode 0x05)"),
 }
 
 

@@ -26,7 +26,8 @@ CHILD = textwrap.dedent(
     from spacecraft_sim.bag import BagWriter, qos_profile_dict
 
     bag, n_flush, n_more, compression = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
-    w = BagWriter(bag, chunk_size=8192, chunk_interval_s=None, compression=None if compression == "none" else compression,
+    w = BagWriter(bag, chunk_size=8192, chunk_interval_s=None,
+                  compression=None if compression == "none" else compression,
                   custom_data={"scenario": "seed: 000\\nspin_rate_rpm: 10"})
     w.add_topic("/torque", "geometry_msgs/msg/WrenchStamped", [qos_profile_dict()])
     w.add_topic("/log", "std_msgs/msg/String", [qos_profile_dict("best_effort", "volatile")])

@@ -191,7 +191,8 @@ def test_check_and_read_messages(tmp_path: Path, messages) -> None:
     assert all(t.schema_ok for t in rep.topics.values())
     got = list(read_messages(bag))
     want = sorted(
-        ((topic, ty, t, data) for (topic, ty, _, t), data in zip(messages, write_bag.cdr, strict=True)), key=lambda x: x[2]
+        ((topic, ty, t, data) for (topic, ty, _, t), data in zip(messages, write_bag.cdr, strict=True)),
+        key=lambda x: x[2],
     )
     assert got == want
     only = list(read_messages(bag / "run_0.mcap", topics=["/odom", "/clock"]))

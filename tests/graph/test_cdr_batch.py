@@ -18,8 +18,9 @@ def test_bulk_bytes_are_rclpy_bytes(kind):
 
     cls, fixed, fields = {
         "odometry": (Odometry, {"header.frame_id": "eci", "child_frame_id": "body"},
-                     [*vector_fields("pose.pose.position"), "pose.pose.orientation.w", *vector_fields("pose.pose.orientation"),
-                      *vector_fields("twist.twist.angular"), *vector_fields("twist.twist.linear")]),
+                     [*vector_fields("pose.pose.position"), "pose.pose.orientation.w",
+                      *vector_fields("pose.pose.orientation"), *vector_fields("twist.twist.angular"),
+                      *vector_fields("twist.twist.linear")]),
         "wrench": (WrenchStamped, {"header.frame_id": "body"}, list(vector_fields("wrench.torque"))),
         "vector": (Vector3Stamped, {"header.frame_id": "eci"}, list(vector_fields("vector"))),
         "field": (MagneticField, {"header.frame_id": "eci"}, list(vector_fields("magnetic_field"))),

@@ -48,7 +48,8 @@ def test_our_controller_spins_the_craft_up_by_the_torque_available(tmp_path):
     data = read_bag(bag)
     w = np.array([m.twist.twist.angular.y for _, m in data["/plant/state"]])
     dipole = np.array([[m.vector.x, m.vector.y, m.vector.z] for _, m in data["/control/dipole"]])
-    field = np.array([[m.magnetic_field.x, m.magnetic_field.y, m.magnetic_field.z] for _, m in data["/env/magnetic_field"]])
+    field = np.array([[m.magnetic_field.x, m.magnetic_field.y, m.magnetic_field.z]
+                      for _, m in data["/env/magnetic_field"]])
     assert len(dipole) == len(w) == 2401
     assert np.all(np.abs(dipole) <= 10.0 + 1e-12)
     gain = w[-1] - w[0]
@@ -63,7 +64,8 @@ def test_our_controller_spins_the_craft_up_by_the_torque_available(tmp_path):
     assert np.array_equal(dipole, ref.commands)
     assert np.array_equal(_vectors(data["/actuator/dipole"], "vector"), ref.dipoles)
     for source in ("magnetic_actuator", "gravity_gradient"):
-        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data[f"/torque/{source}"]])
+        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z]
+                        for _, m in data[f"/torque/{source}"]])
         assert np.array_equal(tau, ref.torques[source]), source
 
     report = cli("control-report", str(bag))  # 1200 s: not settled -- a warning, and the spin error in percent
@@ -137,7 +139,8 @@ def test_external_controller_closes_the_loop_and_repeats_exactly(tmp_path):
     assert w0[-1, 1] > w0[0, 1] + 1e-5  # the stranger's law spins the craft up toward 10 rpm
     q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x, m.pose.pose.orientation.y,
                    m.pose.pose.orientation.z] for _, m in results[0]["/plant/state"]])
-    assert np.allclose(np.linalg.norm(q, axis=1), 1.0) and quat.rotate(q[-1], [0, 1, 0]) @ quat.rotate(q[0], [0, 1, 0]) > 0.9
+    assert np.allclose(np.linalg.norm(q, axis=1), 1.0)
+    assert quat.rotate(q[-1], [0, 1, 0]) @ quat.rotate(q[0], [0, 1, 0]) > 0.9
 
 
 @pytest.mark.ros

@@ -190,7 +190,8 @@ def test_a_stopped_plant_is_named_and_every_child_goes(tmp_path):
 def test_a_stopped_recorder_keeps_what_it_acknowledged(tmp_path):
     """SIGSTOP the recorder: the plant stops acknowledging-bound and names it; the runner resumes the
     recorder before asking it to stop, so the bag it finishes holds every step it acknowledged."""
-    code, out, _elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.node recorder ", "suspend")
+    code, out, _elapsed, children, bag = _fault_in_a_multi_run(tmp_path, "spacecraft_sim_nodes.node recorder ",
+                                                               "suspend")
     assert code == 1, out
     assert "recorder" in out, out
     assert not _survivors(children)

@@ -148,7 +148,8 @@ def test_live_plant_state_equals_the_bag(tmp_path, exchange, layout):
     assert f"ws://localhost:{port}" in err
 
     state = channels["/plant/state"]
-    assert (state["encoding"], state["schemaEncoding"], state["schemaName"]) == ("cdr", "ros2msg", "nav_msgs/msg/Odometry")
+    assert (state["encoding"], state["schemaEncoding"], state["schemaName"]) == ("cdr", "ros2msg",
+                                                                                 "nav_msgs/msg/Odometry")
     assert state["schema"] == message_definition("nav_msgs/msg/Odometry")  # the bag's schema text
 
     live = dict(received["/plant/state"])
@@ -243,7 +244,8 @@ def test_the_layout_names_only_topics_the_graph_has():
     for topic in ("/plant/state", "/env/magnetic_field", "/control/dipole", "/actuator/dipole", TRANSFORM_TOPIC,
                   *(f"/torque/{s}" for s in arrs.torques)):
         assert topic in named, f"{topic} is not in the layout"
-    spin = [p for p in panels.values() for s in p.get("paths", []) if s["value"] == "/plant/state.twist.twist.angular.y"]
+    spin = [p for p in panels.values() for s in p.get("paths", [])
+            if s["value"] == "/plant/state.twist.twist.angular.y"]
     assert spin, "no spin-rate plot"
 
 

@@ -41,7 +41,8 @@ def test_bag_holds_one_message_per_step_and_equals_the_plain_loop(tmp_path, layo
     assert np.max(np.abs(q - ref.q)) == 0.0
     assert np.max(np.abs(w - ref.omega)) == 0.0
     for source in ref.torques:  # all five of seed 000's torques, each with one message per step
-        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data[f"/torque/{source}"]])
+        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z]
+                        for _, m in data[f"/torque/{source}"]])
         assert np.max(np.abs(tau - ref.torques[source])) == 0.0, source
 
 

@@ -39,7 +39,8 @@ def test_windowed_bag_is_the_plain_loop_to_the_bit(tmp_path, layout):
     assert list(t) == [k * 100_000_000 for k in range(601)]  # every integration step, t_0 .. t_N
     assert np.array_equal(q, ref.q) and np.array_equal(w, ref.omega)
     for source in CHEAP:
-        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data[f"/torque/{source}"]])
+        tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z]
+                        for _, m in data[f"/torque/{source}"]])
         assert np.array_equal(tau, ref.torques[source]), source
     b = np.array([[m.magnetic_field.x, m.magnetic_field.y, m.magnetic_field.z] for _, m in data["/env/magnetic_field"]])
     assert b.shape == (601, 3) and np.all(np.linalg.norm(b, axis=1) > 1e-5)
@@ -91,5 +92,6 @@ def test_windowed_closed_loop_is_the_plain_loop_to_the_bit(tmp_path, layout):
     assert np.array_equal(vec(data["/control/dipole"]), ref.commands)
     assert np.array_equal(vec(data["/actuator/dipole"]), ref.dipoles)
     assert np.any(ref.dipoles != 0.0)  # the loop is closed: the coils act
-    tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for _, m in data["/torque/magnetic_actuator"]])
+    tau = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z]
+                    for _, m in data["/torque/magnetic_actuator"]])
     assert np.array_equal(tau, ref.torques["magnetic_actuator"])

@@ -116,10 +116,12 @@ def test_dissipative_term_is_the_first_order_of_the_exact_law():
         T0 = aerodynamic_torque(u, RHO_500, m)
         Td = aerodynamic_torque(u, RHO_500, m, om, dissipative=True) - T0
         # the same integrals on facets
-        Td_f = facet_aerodynamic_torque(u, RHO_500, m, om, True, facets=f) - facet_aerodynamic_torque(u, RHO_500, m, facets=f)
+        Td_f = (facet_aerodynamic_torque(u, RHO_500, m, om, True, facets=f)
+                - facet_aerodynamic_torque(u, RHO_500, m, facets=f))
         assert np.linalg.norm(Td - Td_f) < 2e-3 * np.linalg.norm(Td)
         # the exact law: the difference is of second order (|w r| / V ~ 6e-4 here)
-        Tx = facet_aerodynamic_torque(u, RHO_500, m, om, exact=True, facets=f) - facet_aerodynamic_torque(u, RHO_500, m, facets=f)
+        Tx = (facet_aerodynamic_torque(u, RHO_500, m, om, exact=True, facets=f)
+              - facet_aerodynamic_torque(u, RHO_500, m, facets=f))
         assert np.linalg.norm(Tx - Td) < 0.02 * np.linalg.norm(Td)
 
 
@@ -141,8 +143,9 @@ def test_dissipative_torque_damps_the_spin_and_is_small():
 def test_arrs_aerodynamic_torque_over_an_orbit():
     """Seed 000, Fig. 8: |T| from 0 to 3.0e-6 ft lb over an orbit, nulls when the angle of attack is
     near zero, no spin-axis component (the paper's solid-disk panels; the six real panels, partly
-    shadowed by the body, give a small one that averages out over a spin, as the paper remarks).  The flow lies in the orbit plane; with the spin axis 5 degrees
-    off the orbit normal (Table 1's limit) the angle of attack swings +-5 degrees over the orbit.
+    shadowed by the body, give a small one that averages out over a spin, as the paper remarks).  The
+    flow lies in the orbit plane; with the spin axis 5 degrees off the orbit normal (Table 1's limit)
+    the angle of attack swings +-5 degrees over the orbit.
     500 km: rho = 6.967e-13 kg/m^3 (exponential model), V = 7612.6 m/s, C = 2."""
     m = arrs_surface_model()
     tilt = 5 * DEG

@@ -65,7 +65,8 @@ def test_step_transits_equal_measure_on_every_interval(spin, mapper):
             want += [(h.time, h.slit_id, h.star_id, h.magnitude)
                      for h in b.measure(t[i], q[i], t[i + 1], q[i + 1], sun_pos[i + 1], r[i + 1])]
         else:
-            want += [(h.time, h.slit_id, 0, -26.74) for h in b.measure(t[i], q[i], t[i + 1], q[i + 1], sun_pos[i + 1], r[i + 1])]
+            want += [(h.time, h.slit_id, 0, -26.74)
+                     for h in b.measure(t[i], q[i], t[i + 1], q[i + 1], sun_pos[i + 1], r[i + 1])]
     want.sort(key=lambda row: row[0])
     assert got == want
     # three spin turns: the Sun crosses both slits once a turn; ~24 star transits a minute

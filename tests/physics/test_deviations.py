@@ -349,9 +349,11 @@ def test_paper_convention_is_the_inertial_frame_turned_about_x():
     t = np.arange(0.0, 60.0, 0.1)
     psi = np.radians(-135.0) + 1e-4 * t
     phi = np.radians(-8.2) + 0.01 * np.sin(0.4 * t)
-    q_ref = np.array([quat.quaternion_from_euler312(a, b, 0.3 + SPIN * tk) for a, b, tk in zip(psi, phi, t, strict=True)])
+    q_ref = np.array([quat.quaternion_from_euler312(a, b, 0.3 + SPIN * tk)
+                      for a, b, tk in zip(psi, phi, t, strict=True)])
     kick = rng.normal(size=3) * 40 * ARCSEC
-    q_run = np.array([quat.multiply(quat.from_axis_angle(kick, np.linalg.norm(kick) * tk / 60), q) for tk, q in zip(t, q_ref, strict=True)])
+    q_run = np.array([quat.multiply(quat.from_axis_angle(kick, np.linalg.norm(kick) * tk / 60), q)
+                      for tk, q in zip(t, q_ref, strict=True)])
     turn = quat.from_axis_angle([1.0, 0.0, 0.0], np.pi)  # the paper's frame from ECI: body -> paper
     native = deviations(t, q_run, q_ref)
     turned = deviations(t, [quat.multiply(turn, q) for q in q_run], [quat.multiply(turn, q) for q in q_ref])

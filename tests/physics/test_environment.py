@@ -133,7 +133,8 @@ def test_lvlh_basis():
     )
     np.testing.assert_allclose(np.linalg.det(c), 1.0)
     vn = np.linalg.norm(v, axis=1)
-    np.testing.assert_allclose(np.einsum("nij,nj->ni", c, v), np.stack((vn, 0 * vn, 0 * vn), 1), atol=1e-11)  # measured: 1.1e-12 m/s
+    # measured: 1.1e-12 m/s
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", c, v), np.stack((vn, 0 * vn, 0 * vn), 1), atol=1e-11)
     np.testing.assert_allclose(c[:, 2], -r / np.linalg.norm(r, axis=1, keepdims=True), atol=1e-15)
     np.testing.assert_allclose(c[:, 1], -orbit_normal(r, v), atol=1e-15)
     assert lvlh_basis(r[0], v[0]).shape == (3, 3)

@@ -125,5 +125,6 @@ def test_a_state_that_stops_being_finite_stops_the_run(exchange):
     # script may, the plant must still stop at the first non-finite state
     craft = dict(s.spacecraft, initial=dict(s.spacecraft["initial"], spin_rate=1e5 * 2 * math.pi / 60))
     s = dataclasses.replace(s, spacecraft=craft)
-    with np.errstate(over="ignore", invalid="ignore"), pytest.raises(FloatingPointError, match=r"stopped being finite at t = .*\(shorten integration_step\)"):
+    with (np.errstate(over="ignore", invalid="ignore"),
+          pytest.raises(FloatingPointError, match=r"stopped being finite at t = .*\(shorten integration_step\)")):
         simulate(s, sources=["gravity_gradient"])

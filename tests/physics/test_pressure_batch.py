@@ -314,7 +314,8 @@ def test_many_is_the_scalar_interpolant():
     s[:, 1] *= 0.6
     p = rng.uniform(1e-6, 5e-6, 200)
     p[::9] = 0.0
-    for el in (0.7, np.radians([-30.0, -10.0, 0.0, 10.0, 20.0, 30.0, 40.0]), np.radians([-15.0, -5.0, 5.0, 15.0, 25.0])):
+    for el in (0.7, np.radians([-30.0, -10.0, 0.0, 10.0, 20.0, 30.0, 40.0]),
+               np.radians([-15.0, -5.0, 5.0, 15.0, 25.0])):
         table = SolarTorqueTable(m, el, 24)
         scalar = np.array([table(si, pi) for si, pi in zip(s, p, strict=True)])
         n_out = table.outside

@@ -80,7 +80,8 @@ BAD_TEXT = [
     ("nested powers", with_line("altitude", "'((((((2**9)**9)**9)**9)**9)**9) m'"), "orbit.altitude", "exponent"),
     ("huge exponent", with_line("altitude", "'10**400000000 m'"), "orbit.altitude", "exponent"),
     ("unit exponent", with_line("inclination", "'2**deg'"), "orbit.inclination", "exponent"),
-    ("tower in an array unit", with_line("inertia", "{value: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], unit: 'kg*m**2**2**2**2**2**2'}"),
+    ("tower in an array unit",
+     with_line("inertia", "{value: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], unit: 'kg*m**2**2**2**2**2**2'}"),
      "spacecraft.inertia", "exponent"),
     ("tower in a surface model", with_line("surfaces", "{parts: [{type: disk, radius: '9**9**9**9 m'}]}"),
      "spacecraft.surfaces.parts[0].radius", "exponent"),
@@ -90,7 +91,8 @@ BAD_TEXT = [
     ("alias bomb", ALIAS_BOMB + "\n" + with_line("surfaces", "{parts: *x9}"), "", "aliases"),
     ("400-digit integer", with_line("eccentricity", "1" + "0" * 400), "orbit.eccentricity", "too large"),
     ("400-digit integer with a unit", with_line("altitude", "'1" + "0" * 400 + " km'"), "orbit.altitude", "too large"),
-    ("400-digit integer in an array", with_line("inertia", "{value: [[1" + "0" * 400 + ", 0, 0], [0, 1, 0], [0, 0, 1]], unit: kg*m^2}"),
+    ("400-digit integer in an array",
+     with_line("inertia", "{value: [[1" + "0" * 400 + ", 0, 0], [0, 1, 0], [0, 0, 1]], unit: kg*m^2}"),
      "spacecraft.inertia", "too large"),
     ("5000-digit integer", with_line("seed", "9" * 5000), "seed", "digits"),
     ("1e400", with_line("duration", "1.0e+400 s"), "duration", "finite"),
@@ -99,12 +101,14 @@ BAD_TEXT = [
     ("first day of the calendar", with_line("epoch", "'0001-01-01T00:00:00Z'"), "epoch", "1900-2100"),
     ("last second of the calendar", with_line("epoch", "'9999-12-31T23:59:59Z'"), "epoch", "1900-2100"),
     ("first day, east of Greenwich", with_line("epoch", "'0001-01-01T00:00:00+01:00'"), "epoch", "1900-2100"),
-    ("last day, no field", with_line("magnetic_field", "none", with_line("epoch", "'9999-12-31T23:59:59Z'")), "epoch", "1900-2100"),
+    ("last day, no field", with_line("magnetic_field", "none", with_line("epoch", "'9999-12-31T23:59:59Z'")),
+     "epoch", "1900-2100"),
     ("duplicate top-level key", ARRS_TEXT + "\nname: again\n", "name", "duplicate key"),
     ("duplicate nested key", with_line("raan", "45 deg\n  inclination: 98 deg"), "orbit.inclination", "duplicate key"),
     ("5e-6 in an array", with_line("moment", "{value: [5e-6, 5e-6, 5e-6], unit: ft-lb/gauss}"),
      "torques.residual_magnetic.moment", "write it as 5.0e-6"),
-    ("1e6 as a whole number", ARRS_TEXT + "\nrecorder: {chunk_size: 1e6}\n", "recorder.chunk_size", "write it as 1000000"),
+    ("1e6 as a whole number", ARRS_TEXT + "\nrecorder: {chunk_size: 1e6}\n", "recorder.chunk_size",
+     "write it as 1000000"),
     ("tiny integration step", with_line("integration_step", "5e-324 s"), "integration_step", "at least 1 ns"),
     ("tiny sensor rate", ARRS_TEXT + "\nsensors: {gyro: {rate: 5e-324 Hz}}\n", "sensors.gyro.rate", "whole number"),
 ]
@@ -165,7 +169,8 @@ def test_yaml_merge_keys_are_not_duplicates():
 
 
 def test_number_hint_only_for_numbers_yaml_reads_as_text():
-    s = sc.loads(with_line("eccentricity", "5e-6", ARRS_TEXT.replace("  altitude: 500 km", "  semi_major_axis: 6878 km")))
+    s = sc.loads(with_line("eccentricity", "5e-6",
+                           ARRS_TEXT.replace("  altitude: 500 km", "  semi_major_axis: 6878 km")))
     assert s.orbit["eccentricity"] == 5e-6  # a dimensionless quantity may be written so (pint reads it)
     with pytest.raises(sc.ScenarioError) as info:
         sc.loads(with_line("moment", "{value: [5e-6, 1.0e+400, 0], unit: ft-lb/gauss}"))
@@ -179,7 +184,8 @@ def test_number_hint_only_for_numbers_yaml_reads_as_text():
                                   "(1.4082e16) ft**(3) / s**(4/2)"])
 def test_ordinary_powers_are_read(text):
     s = sc.loads(with_line("gravitational_parameter", f"'{text}'"))
-    assert s.orbit["gravitational_parameter"] == pytest.approx(sc.load(ARRS).orbit["gravitational_parameter"], rel=1e-12)
+    assert s.orbit["gravitational_parameter"] == pytest.approx(sc.load(ARRS).orbit["gravitational_parameter"],
+                                                               rel=1e-12)
 
 
 def test_the_readme_rows_are_unchanged():

@@ -104,8 +104,10 @@ def test_initial_condition_about_the_igrf_field():
     [
         ({"spacecraft": {"inertia": {"value": [[1.92e+5, 0, 0], [0, 3.1e+5, 0], [0, 0, 1.92e+5]], "unit": "kg*m^2"}}},
          "spacecraft.initial"),
-        ({"torques": {"residual_magnetic": {"moment": {"value": [1, 3, 0], "unit": "A*m^2"}}}}, "spacecraft.initial_misalignment"),
-        ({"orbit": {"semi_major_axis": "7000 km", "eccentricity": 0.01, "inclination": "25 deg"}}, "environment.magnetic_field"),
+        ({"torques": {"residual_magnetic": {"moment": {"value": [1, 3, 0], "unit": "A*m^2"}}}},
+         "spacecraft.initial_misalignment"),
+        ({"orbit": {"semi_major_axis": "7000 km", "eccentricity": 0.01, "inclination": "25 deg"}},
+         "environment.magnetic_field"),
     ],
 )
 def test_scenario_errors_name_the_field(change, field):
@@ -142,7 +144,8 @@ def test_aligned_still_swings(aligned):
     the note's "a few degrees")."""
     _, _, _, r = aligned
     assert 1.5 * r.psi0 < r.amplitude < 0.5 * DEG  # measured: 0.294 deg
-    raw = dict(load(ALIGNED).raw["spacecraft"], initial_misalignment={"sine": 0.00267, "angular_momentum": "zero_inertial"})
+    raw = dict(load(ALIGNED).raw["spacecraft"],
+               initial_misalignment={"sine": 0.00267, "angular_momentum": "zero_inertial"})
     _, x, b, rest = run(ALIGNED, spacecraft=raw, duration="5631 s")
     frame = em.OrbitFrame.from_elements(em.note_orbit())
     sweep = np.linalg.norm(np.cross(frame.angular_velocity(), quat.rotate(x[0, :4], [0.0, 1.0, 0.0])))

@@ -54,7 +54,8 @@ def test_scenario():
 @pytest.mark.parametrize(
     ("change", "field"),
     [
-        ({"tether": {"max_length": "6.8 km", "initial_length": "7 km", "initial_angle": "-45 deg"}}, "tether.initial_length"),
+        ({"tether": {"max_length": "6.8 km", "initial_length": "7 km", "initial_angle": "-45 deg"}},
+         "tether.initial_length"),
         ({"controller": {"type": "angle_hold"}}, "controller.angle"),
         ({"controller": {"type": "pid", "angle": "1 deg"}}, "controller.type"),
         ({"tether": {"max_length": "700 km", "initial_length": "7 km", "initial_angle": "0 deg"}}, "tether.max_length"),

@@ -75,13 +75,15 @@ def test_flat_plate_gets_the_textbook_force_and_torque(optics):
         c = float(n @ s)
         if c <= 0:
             s, c = -s, -c
-        F_expect = -P_PAPER * A * c * ((1 - optics.specular) * s + (2 * optics.specular * c + 2 / 3 * optics.diffuse) * n)
+        F_expect = -P_PAPER * A * c * ((1 - optics.specular) * s
+                                       + (2 * optics.specular * c + 2 / 3 * optics.diffuse) * n)
         F, T = solar_pressure_force_torque(s, P_PAPER, plate)
         assert F == pytest.approx(F_expect, rel=1e-12, abs=1e-24)
         assert T == pytest.approx(np.cross(r, F_expect), rel=1e-12, abs=1e-24)
         Ff, Tf = facet_force_torque(plate, s, P_PAPER, n_facets=2000)
         assert Ff == pytest.approx(F_expect, rel=5e-13, abs=0)  # measured: 5.2e-14 (worst component)
-        assert Tf == pytest.approx(np.cross(r, F_expect), rel=5e-13, abs=0)  # (approx's default abs=1e-12 is 1e-5 of 1e-7 N)
+        # (approx's default abs=1e-12 is 1e-5 of 1e-7 N)
+        assert Tf == pytest.approx(np.cross(r, F_expect), rel=5e-13, abs=0)
         # one-sided: nothing from behind
         assert np.all(solar_pressure_torque(-s, P_PAPER, plate) == 0.0)
 

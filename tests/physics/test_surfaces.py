@@ -76,7 +76,8 @@ def test_panels_sit_on_the_faces_in_the_plane_of_the_panel_end():
         assert np.allclose(c[:, 1], ARRS_L2)
         th = math.pi * k / 3
         radial = np.array([math.cos(th), 0.0, -math.sin(th)])
-        assert sorted(np.round(c @ radial, 12)) == pytest.approx([ap, ap, ap + ARRS_PANEL_LENGTH, ap + ARRS_PANEL_LENGTH])
+        assert sorted(np.round(c @ radial, 12)) == pytest.approx([ap, ap, ap + ARRS_PANEL_LENGTH,
+                                                                  ap + ARRS_PANEL_LENGTH])
         front = np.cross(c[1] - c[0], c[3] - c[0])
         assert front / np.linalg.norm(front) == pytest.approx([0, 1, 0], abs=1e-15)
 
@@ -102,7 +103,8 @@ def test_from_dict_builds_the_arrs_model():
 @pytest.mark.parametrize(
     ("edit", "message"),
     [
-        (lambda d: d["parts"][1].__setitem__("width", -0.2), r"parts\[1\]\.width: -0.2 is out of range \(allowed: 0 m < value"),
+        (lambda d: d["parts"][1].__setitem__("width", -0.2),
+         r"parts\[1\]\.width: -0.2 is out of range \(allowed: 0 m < value"),
         (lambda d: d["parts"][1].pop("length"), r"parts\[1\]\.length: missing"),
         (lambda d: d["parts"][0].__setitem__("colour", "red"), r"parts\[0\]\.colour: unknown key"),
         (lambda d: d["parts"][0].__setitem__("type", "sphere"), r"parts\[0\]\.type: unknown part type"),

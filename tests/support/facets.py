@@ -439,7 +439,8 @@ def facet_force_torque(model: SurfaceModel, s, pressure: float, *, absorbing: bo
         dF = -(pressure * A * cos)[:, None] * s
     else:
         spec, diff = f.optics[idx, 1], f.optics[idx, 2]
-        dF = -(pressure * A * cos)[:, None] * ((1.0 - spec)[:, None] * s + (2.0 * spec * cos + (2.0 / 3.0) * diff)[:, None] * n)
+        dF = -(pressure * A * cos)[:, None] * ((1.0 - spec)[:, None] * s
+                                               + (2.0 * spec * cos + (2.0 / 3.0) * diff)[:, None] * n)
     r = f.centres[idx]
     return dF.sum(axis=0), np.cross(r, dF).sum(axis=0)
 
@@ -589,7 +590,8 @@ def check_directions(rng: np.random.Generator, n: int, *, aerodynamic: bool = Fa
 
 
 def main(argv=None) -> int:
-    """``python -m tests.support.facets [--full]`` (from the repository root): the closed forms against facets on the ARRS."""
+    """``python -m tests.support.facets [--full]`` (from the repository root): the closed forms against
+    facets on the ARRS."""
     import argparse
 
     from spacecraft_sim.surfaces import arrs_surface_model

@@ -124,7 +124,8 @@ def dissipative_force_torque(lit: LitIntegrals, s: np.ndarray, omega: np.ndarray
     return coeff * F, coeff * T
 
 
-def pressure_force_torque(model: SurfaceModel, s, pressure: float, absorbing: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def pressure_force_torque(model: SurfaceModel, s, pressure: float,
+                          absorbing: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Force (N) and torque (N m) in the body frame of a pressure from the unit direction ``s``."""
     s = np.asarray(s, dtype=float)
     s = s / math.sqrt(float(s @ s))

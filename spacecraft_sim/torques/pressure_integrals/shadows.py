@@ -25,8 +25,8 @@ from .polygons import (
 def _project_polygon(verts: np.ndarray, origin, n, p1, p2, eps: float) -> Poly | None:
     """Shadow (along s) on the face plane of the part of a 3-D convex polygon in front of the plane.
 
-    With ``O = origin``, ``x = p1 . (X - O)``, ``y = p2 . (X - O)`` are the in-plane coordinates of ``X`` moved along ``s``
-    onto the plane; the polygon is first clipped to ``n . (X - O) >= eps``."""
+    With ``O = origin``, ``x = p1 . (X - O)``, ``y = p2 . (X - O)`` are the in-plane coordinates of
+    ``X`` moved along ``s`` onto the plane; the polygon is first clipped to ``n . (X - O) >= eps``."""
     rel = verts - origin
     d = rel @ n
     if d.max() <= eps:
@@ -70,7 +70,8 @@ def _round_shadow_moments(pieces: list[Poly], occ: RoundOccluder, s: np.ndarray,
             return np.zeros(6), None
         return np.zeros(6), _subtract(pieces, _hull(sh))
     if disc is not None:
-        raise NotImplementedError("closed-form pressure torques: a round shadow on a disk; the facet model (tests/support/facets.py) handles it")
+        raise NotImplementedError("closed-form pressure torques: a round shadow on a disk; the facet model "
+                                  "(tests/support/facets.py) handles it")
 
     def qv(v):  # linear part of the map (face plane -> base plane, along s)
         return v - (float(a @ v) / a_s) * s
