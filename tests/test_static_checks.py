@@ -1,6 +1,6 @@
 """Static checks, run by the suite (and so by CI): mypy --strict on the packages pyproject.toml
 names (spacecraft_sim/bag: the bag format others build on), so the shipped py.typed is a kept
-promise there."""
+promise there; and ruff with the rule set of pyproject.toml ([tool.ruff]) on the whole tree."""
 
 from __future__ import annotations
 
@@ -19,3 +19,12 @@ def test_mypy_strict_is_clean(tmp_path):
                          cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout + res.stderr
     assert "Success: no issues found" in res.stdout
+
+
+def test_ruff_is_clean():
+    """``ruff check .`` from the repository root finds nothing (the rules and the line length are
+    pyproject.toml's); on a failure the message is ruff's own list of findings."""
+    pytest.importorskip("ruff")
+    res = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", "--output-format", "concise", "."],
+                         cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stdout + res.stderr
