@@ -44,7 +44,9 @@ def test_a_bag_folder_with_something_in_it_is_refused(tmp_path):
 
 
 def test_the_cli_says_so_in_one_line_before_anything_starts(tmp_path):
-    env = dict(os.environ, TMPDIR=str(tmp_path))
+    """Refused before a domain, a node or the pressure-torque tables (an empty table cache: nothing
+    is built for a run that cannot record)."""
+    env = dict(os.environ, TMPDIR=str(tmp_path), SCSIM_CACHE_DIR=str(tmp_path / "empty-cache"))
     env.pop("ROS_DOMAIN_ID", None)
     res = subprocess.run([sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(ARRS), "--bag",
                           "/proc/no/such/place/bag", "--no-progress"],
@@ -53,6 +55,7 @@ def test_the_cli_says_so_in_one_line_before_anything_starts(tmp_path):
     lines = res.stderr.strip().splitlines()
     assert lines == [lines[0]] and lines[0].startswith("error: cannot write the bag at '/proc/no/such/place/bag'")
     assert "ROS domain" not in res.stderr  # refused before a domain is leased or a node started
+    assert not (tmp_path / "empty-cache").exists()
 
 
 def test_a_full_location_is_refused(tmp_path, monkeypatch):

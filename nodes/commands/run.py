@@ -26,11 +26,6 @@ def run_command(args: argparse.Namespace) -> int:
         scenario = scenario.with_overrides(controller=raw_ctl, plant=raw_plant)
     from ..runner import run
 
-    if getattr(scenario, "torques", None):
-        from spacecraft_sim.torques import warm_up
-
-        warm_up(scenario)  # the pressure-torque tables: read, or built once per geometry (not in the run's time)
-
     if args.foxglove is not None:
         if not port_free(args.foxglove):
             print(f"error: --foxglove {args.foxglove}: the port is in use on 127.0.0.1; choose another",
@@ -45,6 +40,12 @@ def run_command(args: argparse.Namespace) -> int:
         except BagLocationError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
+    # the pressure-torque tables: read, or built once per geometry (not in the run's time); after the
+    # checks above, so that a bad bag location or a busy port is refused before minutes of building
+    if getattr(scenario, "torques", None):
+        from spacecraft_sim.torques import warm_up
+
+        warm_up(scenario)
     if scenario.controller is not None and scenario.controller["type"] == "external":
         print(
             f"waiting up to {scenario.plant['input_timeout']:g} s per step for an external controller on "
