@@ -27,7 +27,6 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +39,7 @@ from . import domain
 from .graph import NodeSpec, add_foxglove_bridge, derived_topics, graph
 from .main import STATUS_ENV, make_executor
 from .node import node_class
+from .run_report import RunResult, physics_report, progress_bar
 
 DRAIN_TIMEOUT = 15.0
 STARTUP_TIMEOUT = 30.0
@@ -47,108 +47,6 @@ STARTUP_TIMEOUT = 30.0
 REPLACEMENT_TIMEOUT = 120.0
 """``--without NODE``: the plant's start-up wait for a replacement started by hand."""
 WATCHDOG_MARGIN = 15.0
-
-
-@dataclass
-class RunResult:
-    ok: bool
-    message: str
-    layout: str
-    sim_time: float
-    steps: int
-    wall_time: float
-    bag: str | None
-    counts: dict[str, int] = field(default_factory=dict)
-    sent: dict[str, int] = field(default_factory=dict)
-    exit_code: int = 0
-    domain_id: int = -1
-    derived: set[str] = field(default_factory=set)
-    """Per-sample topics the recorder wrote from the windowed exchange (nobody sent them as such)."""
-    physics: dict[str, Any] = field(default_factory=dict)
-    """The plant's final state and each source's largest torque (``PlantBase.physics``), with the
-    orbit normal and the start's spin axis (:func:`_physics`)."""
-
-    @property
-    def real_time_factor(self) -> float:
-        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
-
-    def summary(self) -> str:
-        lines = [
-            f"{'finished' if self.ok else 'FAILED'}: {self.message}" if self.message else "finished",
-            f"layout:            {self.layout} (ROS domain {self.domain_id}, localhost only)",
-            f"simulated time:    {self.sim_time:.1f} s",
-            f"steps:             {self.steps}",
-            f"wall time:         {self.wall_time:.2f} s",
-            f"real-time factor:  {self.real_time_factor:.1f}x",
-        ]
-        lines += self._physics_lines()
-        if self.bag:
-            lines.append(f"bag:               {self.bag}")
-        if self.counts:
-            both = bool(self.sent)
-            lines.append("messages per topic (recorded" + (" / sent):" if both else "):"))
-            width = max(len(t) for t in self.counts)
-            for t in sorted(self.counts):
-                extra = ""
-                if t in self.derived:
-                    extra = "  (written from the windows)"
-                elif both and t not in self.sent:
-                    extra = "  (from a node outside the run)"  # e.g. --controller external
-                elif both:
-                    s = self.sent[t]
-                    extra = f" / {s}"
-                    if s != self.counts[t] and not self.ok and self.counts[t] < s:
-                        # the run stopped early: its nodes published on while the recorder closed
-                        extra += f"  ({s - self.counts[t]} in flight when the run stopped)"
-                    elif s != self.counts[t]:
-                        extra += "  MISMATCH"  # a finished run: every message sent must be in the bag
-                lines.append(f"  {t:<{width}}  {self.counts[t]}{extra}")
-        return "\n".join(lines)
-
-
-    def _physics_lines(self) -> list[str]:
-        p = self.physics
-        if not p.get("q"):
-            return []
-        import math
-
-        import numpy as np
-
-        from spacecraft_sim import quaternion as quat
-
-        w = np.array(p["omega"])
-        rpm = 60.0 / (2.0 * math.pi)
-        lines = [f"spin rate:         {w[1] * rpm:.4f} rpm about body +y at t = {p['t']:.1f} s "
-                 f"(|omega| {np.linalg.norm(w) * rpm:.4f} rpm)"]
-        if p.get("orbit_normal") is not None:
-            n = np.array(p["orbit_normal"])
-
-            def angle(q: Any) -> float:
-                cos = float(quat.rotate(np.array(q), [0.0, 1.0, 0.0]) @ n)
-                return math.degrees(math.acos(max(-1.0, min(1.0, cos))))
-
-            lines.append(f"spin axis:         {angle(p['q']):.4f} deg from the orbit normal "
-                         f"({angle(p['q0']):.4f} deg at t = 0)")
-        if p.get("largest_torque"):
-            worst = sorted(p["largest_torque"].items(), key=lambda kv: -kv[1])
-            lines.append("largest torque:    " + ", ".join(f"{k} {v:.3g} N m" for k, v in worst))
-        return lines
-
-
-def _physics(scenario: Scenario, reported: dict[str, Any]) -> dict[str, Any]:
-    """The plant's report plus what the summary measures it against: the orbit normal at the epoch
-    (unit ``r x v``, eci) and the initial attitude."""
-    if not reported or getattr(scenario, "kind", "") == "tether":
-        return reported
-    import numpy as np
-
-    from spacecraft_sim.initial import initial_state, orbit_elements
-    from spacecraft_sim.orbit import elements_to_state
-
-    r, v = elements_to_state(orbit_elements(scenario.orbit), scenario.orbit["gravitational_parameter"])
-    n = np.cross(r, v)
-    q0, _ = initial_state(scenario)
-    return {**reported, "orbit_normal": [float(x) for x in n / np.linalg.norm(n)], "q0": [float(x) for x in q0]}
 
 
 class _Stop:
@@ -167,46 +65,6 @@ class _Stop:
     def __exit__(self, *exc: Any) -> None:
         for s, h in self._old.items():
             signal.signal(s, h)
-
-
-PROGRESS_INTERVAL_S = 10.0
-"""Wall seconds between the progress lines printed when stderr is not a terminal (a log, CI)."""
-
-
-class ProgressLines:
-    """Progress for a log: one line every ``interval`` wall seconds -- simulated time, real-time
-    factor, estimated time left -- with the same ``update``/``close`` as tqdm's bar."""
-
-    def __init__(self, total_s: float, interval: float = PROGRESS_INTERVAL_S, stream: Any = None,
-                 clock: Callable[[], float] = time.monotonic) -> None:
-        self.total, self.interval, self.stream, self.clock = total_s, interval, stream or sys.stderr, clock
-        self.t0 = self.last = clock()
-        self.sim = 0.0
-
-    def update(self, delta_s: float) -> None:
-        self.sim += delta_s
-        now = self.clock()
-        if now - self.last >= self.interval:
-            self.last = now
-            wall = now - self.t0
-            factor = self.sim / wall if wall > 0 else float("inf")
-            left = (self.total - self.sim) / factor if factor > 0 else float("inf")
-            print(f"progress: t = {self.sim:.1f} / {self.total:.1f} s ({100 * self.sim / self.total:.0f} %), "
-                  f"{factor:.1f}x real time, about {left:.0f} s left", file=self.stream, flush=True)
-
-    def close(self) -> None:
-        pass
-
-
-def _progress(total_s: float, enabled: bool) -> Any:
-    """A tqdm bar on a terminal, progress lines in a log (stderr not a terminal), or nothing."""
-    if not enabled:
-        return None
-    if not sys.stderr.isatty():
-        return ProgressLines(total_s)
-    from tqdm import tqdm
-
-    return tqdm(total=round(total_s, 1), unit="sim s", dynamic_ncols=True, file=sys.stderr, leave=False, disable=None)
 
 
 def run(
@@ -255,7 +113,7 @@ def run(
         result = runner(scenario, specs, bag_s, lease, progress)
         result.domain_id = lease.domain_id
         result.derived = set(derived_topics(scenario))
-        result.physics = _physics(scenario, result.physics)
+        result.physics = physics_report(scenario, result.physics)
         return result
     finally:
         lease.release()
@@ -310,7 +168,7 @@ def _run_single(
     rclpy.init(args=[], context=context, domain_id=lease.domain_id, signal_handler_options=SignalHandlerOptions.NO)
     nodes: dict[str, Any] = {}
     executor = make_executor(context)
-    bar = _progress(scenario.end_ns * 1e-9, progress)
+    bar = progress_bar(scenario.end_ns * 1e-9, progress)
     message, ok, code = "", True, 0
     t0 = time.monotonic()
     try:
@@ -392,7 +250,7 @@ def _run_multi(
     statuses = workdir / "status"  # each child writes <name>.json there as it stops (main.write_status)
     statuses.mkdir()
     monitor = _ClockMonitor(lease.domain_id)
-    bar = _progress(scenario.end_ns * 1e-9, progress)
+    bar = progress_bar(scenario.end_ns * 1e-9, progress)
     t0 = time.monotonic()
     ok, message, code = True, "", 0
     try:

@@ -1,6 +1,6 @@
 """The run summary's per-topic line: MISMATCH only where a finished run's bag lacks a message."""
 
-from spacecraft_sim_nodes.runner import RunResult
+from spacecraft_sim_nodes.run_report import RunResult
 
 
 def _line(summary: str, topic: str) -> str:
@@ -30,7 +30,7 @@ def test_progress_lines_for_a_log_give_time_factor_and_time_left():
     real-time factor and the time left at that factor."""
     import io
 
-    from spacecraft_sim_nodes.runner import ProgressLines
+    from spacecraft_sim_nodes.run_report import ProgressLines
 
     wall = [0.0]
     out = io.StringIO()
