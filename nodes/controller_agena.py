@@ -108,7 +108,8 @@ class AgenaControllerNode(SimNode):
                 parts = [f"{n} {'not observable' if v is None else f'{v:.4g}'}" for n, v in zip(est.names, est.values)]
                 self.get_logger().info(f"identified at t = {t * 1e-9:.0f} s in {self.ctl.identification_wall:.1f} s: "
                                        + ", ".join(parts) + "; compensating moment (A m^2) "
-                                       + ", ".join(f"{v:.3f}" for v in dipole))
+                                       + ", ".join(f"{v:.3f}" for v in self.ctl.moment)
+                                       + (f" over a {self.ctl.ramp:.0f} s ramp" if self.ctl.ramp > 0 else ""))
             cmd = JointState()
             set_stamp(cmd.header.stamp, t)
             cmd.header.frame_id = contract.BODY

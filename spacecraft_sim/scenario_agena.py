@@ -130,13 +130,21 @@ class AgenaSensors(Section):
 
 class AgenaController(Section):
     """compensation: one orbit of data from data_start (orbits), identify, command; none: zero dipole
-    (the baseline); external: a user's node on /control/dipole and /control/gimbal_torque."""
+    (the baseline); external: a user's node on /control/dipole and /control/gimbal_torque.
+    criterion: least_squares (the paper's Eqs. 23-24: least squares of the predicted librations) or
+    constrained (the predicted pitch half peak-to-peak minimised with roll's within +10 % and yaw's
+    not growing; a linear programme on the identified model's responses).  ramp: orbits over which
+    the moment comes on as a raised cosine, predicted the same way (0: a step at the data orbit's
+    end).  docs/agena_compensation.md."""
 
     type: Annotated[Literal["compensation", "none", "external"], CHOICE]
     data_start: Annotated[float, Q("", lo=0.0, hi=100.0)] = 8.0  # orbits before the data orbit
     horizon_orbits: Annotated[int, Int(1, 60)] = 3
     model_step: Annotated[float, Q("s", lo=0.1, hi=600.0)] = 10.0
     weights: Annotated[np.ndarray, Arr("", (3,), limit=100.0)] = Field(default_factory=lambda: np.ones(3))
+    # least_squares: Eqs. 23-24 (the paper); constrained: pitch half p-p minimised, roll <= +10 %, yaw not growing
+    criterion: Annotated[Literal["least_squares", "constrained"], CHOICE] = "least_squares"
+    ramp: Annotated[float, Q("", lo=0.0, hi=10.0)] = 0.0  # orbits: raised-cosine switch-on (0: a step)
 
 
 class AgenaPlantSpec(Section):

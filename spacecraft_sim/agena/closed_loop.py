@@ -70,7 +70,8 @@ def run_compensation(craft: Craft, *, orbits: int = 30, step: float = 10.0, nois
                      sample_interval: float = 30.0, seed: int = 0, horizon_orbits: int = 3,
                      field: str = "igrf", warmup_orbits: int = 8,
                      data_orbits: int = 1, weights: tuple[float, float, float] = (1.0, 1.0, 1.0),
-                     estimate_initial_state: bool = False) -> CompensationRun:
+                     estimate_initial_state: bool = False, criterion: str = "least_squares",
+                     ramp_orbits: float = 0.0) -> CompensationRun:
     """Fly ``craft`` from the nominal state for ``warmup_orbits`` (so that the free librations excited
     by switching the disturbances on have decayed: the flight data of the paper are of a craft long in
     orbit; the run's orbit 1 starts after the warm-up), then for one orbit, identify the magnetic and area moments
@@ -82,7 +83,10 @@ def run_compensation(craft: Craft, *, orbits: int = 30, step: float = 10.0, nois
     ``estimate_initial_state``: the model starts from the state the telemetry gives
     (:func:`~.identification.initial_state_from_telemetry` with the gyro parameters of Eqs. 14-16
     from the same data) with offsets on its angles and rates estimated after the moments (experimental:
-    see docs/agena_equations.md); otherwise it starts from the true state."""
+    see docs/agena_equations.md); otherwise it starts from the true state.
+
+    ``criterion`` and ``ramp_orbits``: the controller's ``criterion`` and ``ramp`` (the moment comes on
+    as a raised cosine over that many orbits from the end of orbit 1, predicted and flown alike)."""
     wall0 = time.perf_counter()
     plant = AgenaPlant(craft)
     period = craft.orbit.period
@@ -113,12 +117,14 @@ def run_compensation(craft: Craft, *, orbits: int = 30, step: float = 10.0, nois
     p_hat = est.p_full
     _, x_model_end = runner.run(p_hat[None, :])
     t_pred = t_w + n1 * step + sample_interval * np.arange(horizon_orbits * per_orbit + 1)
-    predictor = ModelRunner(craft, env, x_model_end[0], t_pred, step=step, t_start=t_w + n1 * step)
-    delta_m, _ = compensating_moments(predictor, p_hat[:6], per_orbit=per_orbit, weights=weights)
+    t_on = t_w + n1 * step
+    ramp = (t_on, ramp_orbits * period) if ramp_orbits > 0 else None
+    predictor = ModelRunner(craft, env, x_model_end[0], t_pred, step=step, t_start=t_on, ramp=ramp)
+    delta_m, _ = compensating_moments(predictor, p_hat[:6], per_orbit=per_orbit, weights=weights, criterion=criterion)
     # fly on: baseline and compensated from the true state at the end of orbit 1
     rest = n_total - n1
     x_both = np.stack([xs1[-1], xs1[-1]])
-    both = EnvironmentTorque(craft, env, compensating_moment=np.stack([np.zeros(3), delta_m]))
+    both = EnvironmentTorque(craft, env, compensating_moment=np.stack([np.zeros(3), delta_m]), ramp=ramp)
     ts2, xs2 = plant.propagate(t_w + n1 * step, x_both, step, rest, both)
     t = np.concatenate([ts1, ts2[1:]]) - t_w
     base = _history(plant, np.concatenate([xs1, xs2[1:, 0]]))

@@ -2,7 +2,10 @@
 
 It commands, at every exchange step ``t_k``, the torque-generator commands (Eq. 13, held) and the
 compensating magnetic moment: zero until the end of the data orbit, then the moment of
-Eqs. (23)-(24).  With ``controller.type: compensation`` it keeps one orbit of horizon-sensor roll
+Eqs. (23)-(24) (``controller.criterion: least_squares``) or of the constrained criterion
+(``constrained``: pitch's predicted half peak-to-peak minimised, roll within +10 %, yaw not growing),
+applied over ``controller.ramp`` orbits as a raised cosine (0: a step) -- and predicted with the same
+ramp, so that the moment chosen is the best for what is applied.  With ``controller.type: compensation`` it keeps one orbit of horizon-sensor roll
 and pitch and gimbal pick-offs, from ``data_start`` orbits on (on the sample grid), and at the
 last sample of that orbit identifies the residual magnetic and area moments
 (:func:`~.identification.identify`, Eqs. 20-22 iterated) and the compensating moment
@@ -24,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..scenario_agena import AgenaScenario
-from .environment import OrbitEnvironment
+from .environment import OrbitEnvironment, ramp_factor
 from .identification import Estimate, ModelRunner, compensating_moments, identify
 from .plant import AgenaPlant
 
@@ -40,6 +43,9 @@ class CompensationController:
         self.plant = AgenaPlant(s.craft)
         self.tau = self.plant.tau_nominal.copy()
         self.dipole = np.zeros(3)
+        self.moment = np.zeros(3)  # the compensating moment chosen (A m^2): the dipole once the ramp is over
+        self.t_on = math.inf
+        self.ramp = float(s.controller.get("ramp", 0.0)) * s.period  # s
         self.estimate: Estimate | None = None
         self.identification_wall = 0.0
         self.k_start = self.k_end = -1
@@ -86,7 +92,9 @@ class CompensationController:
             if missing:
                 raise RuntimeError("the compensation cannot identify yet: missing " + ", ".join(missing[:3]))
             self._identify()
-        return self.dipole.copy(), self.tau.copy()
+        if self.estimate is None:
+            return self.dipole.copy(), self.tau.copy()
+        return self.moment * ramp_factor(k * self.s.step_ns * 1e-9, self.t_on, self.ramp), self.tau.copy()
 
     def _identify(self) -> None:
         wall0 = time.perf_counter()
@@ -109,8 +117,11 @@ class CompensationController:
         p_hat = est.p_full
         _, x_end = runner.run(p_hat[None, :])
         t_pred = t[-1] + interval * np.arange(c["horizon_orbits"] * self.per_orbit + 1)
-        predictor = ModelRunner(s.craft, env, x_end[0], t_pred, step=model_step, t_start=float(t[-1]))
-        delta_m, _ = compensating_moments(predictor, p_hat[:6], per_orbit=self.per_orbit, weights=c["weights"])
-        self.dipole = np.asarray(delta_m, dtype=float)
+        self.t_on = float(t[-1])
+        predictor = ModelRunner(s.craft, env, x_end[0], t_pred, step=model_step, t_start=self.t_on,
+                                ramp=(self.t_on, self.ramp) if self.ramp > 0 else None)
+        delta_m, _ = compensating_moments(predictor, p_hat[:6], per_orbit=self.per_orbit, weights=c["weights"],
+                                          criterion=c.get("criterion", "least_squares"))
+        self.moment = np.asarray(delta_m, dtype=float)
         self.estimate = est
         self.identification_wall = time.perf_counter() - wall0

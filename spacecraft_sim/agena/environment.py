@@ -202,20 +202,35 @@ def _torque_kernel(x, row, m_total, area, q_factor, solar):
     return out
 
 
+def ramp_factor(t: float, t_on: float, duration: float) -> float:
+    """The share of the compensating moment applied at ``t`` when it is switched on at ``t_on`` over
+    ``duration`` s as a raised cosine, ``(1 - cos(pi (t - t_on) / T)) / 2`` (0 before, 1 after;
+    ``duration`` 0: a step, full from ``t_on`` on).  Its rate is a half-sine pulse, whose spectrum
+    falls as 1/omega^3 instead of the step's 1/omega (docs/agena_compensation.md)."""
+    if t < t_on:
+        return 0.0
+    if duration <= 0.0 or t >= t_on + duration:
+        return 1.0
+    return 0.5 * (1.0 - math.cos(math.pi * (t - t_on) / duration))
+
+
 class EnvironmentTorque:
     """``torque_ext(t, x)`` for :meth:`AgenaPlant.step`: magnetic + aerodynamic + solar torque.
 
     ``magnetic_moment``, ``area_moment`` and ``compensating_moment`` may carry a leading batch axis
-    matching that of ``x`` (the perturbation runs of the identification)."""
+    matching that of ``x`` (the perturbation runs of the identification).  ``ramp``: ``(t_on, T)``,
+    the compensating moment is scaled by :func:`ramp_factor` (off before ``t_on``, a raised cosine
+    over ``T`` s, then full); None: always full (a moment already on, or a step at the run's start)."""
 
     def __init__(self, craft: Craft, env: OrbitEnvironment, *, magnetic_moment: ArrayLike | None = None,
                  area_moment: ArrayLike | None = None, compensating_moment: ArrayLike = (0.0, 0.0, 0.0),
-                 solar: bool = True):
+                 solar: bool = True, ramp: tuple[float, float] | None = None):
         self.craft, self.env = craft, env
         self.magnetic_moment = np.asarray(craft.magnetic_moment if magnetic_moment is None else magnetic_moment, float)
         self.area_moment = np.asarray(craft.area_moment if area_moment is None else area_moment, float)
         self.compensating_moment = np.asarray(compensating_moment, dtype=float)
         self.solar = solar
+        self.ramp = ramp
         self.omega0 = craft.orbit.mean_motion
         self._solar_rows = solar_torque(craft.solar, self.omega0, env.t - craft.orbit.t_node)
 
@@ -224,7 +239,8 @@ class EnvironmentTorque:
         row = self.env.at(t)
         solar = self.env.at(t, self._solar_rows) if self.solar else np.zeros(3)
         rows = x.reshape(-1, x.shape[-1])
-        m_total = np.atleast_2d(self.magnetic_moment + self.compensating_moment)
+        comp = self.compensating_moment if self.ramp is None else self.compensating_moment * ramp_factor(t, *self.ramp)
+        m_total = np.atleast_2d(self.magnetic_moment + comp)
         area = np.atleast_2d(self.area_moment)
         out = _torque_kernel(rows, row, np.ascontiguousarray(m_total), np.ascontiguousarray(area),
                              0.5 * self.craft.drag_coefficient, solar)
@@ -237,7 +253,8 @@ class EnvironmentTorque:
         a = body_from_orbit(x[..., 0:4])
         b_body = a @ row[0:3]
         air_body = a @ row[3:6]
-        torque = magnetic_torque(self.magnetic_moment, self.compensating_moment, b_body)
+        comp = self.compensating_moment if self.ramp is None else self.compensating_moment * ramp_factor(t, *self.ramp)
+        torque = magnetic_torque(self.magnetic_moment, comp, b_body)
         torque = torque + aerodynamic_torque(self.area_moment, air_body, row[6], self.craft.drag_coefficient)
         if self.solar:
             torque = torque + solar_torque(self.craft.solar, self.omega0, t - self.craft.orbit.t_node)

@@ -25,10 +25,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import linprog
 
 from ..sun import sun_position_eci
 from .environment import BULGE_LAG, EnvironmentTorque, OrbitEnvironment
+from .identification import constrained_moment
 from .parameters import Craft, table2_typical
 from .plant import AgenaPlant
 
@@ -82,12 +82,13 @@ def _angles(xs: Array) -> Array:
 
 
 def responses(case: Case, *, orbits: int = 30, warmup: int = 8, step: float = 20.0,
-              parts: bool = False, extra: Array | None = None, switch: float = 1.0) -> Responses:
+              parts: bool = False, extra: Array | None = None, switch: float = 1.0, ramp: float = 0.0) -> Responses:
     """Fly the rows (module doc): base, base + DM e_j (j = x, y, z), and with ``parts`` each source
     alone (solar, aerodynamic, magnetic; eccentricity = none of them).  ``extra``: moments (k, 3) flown
     as further rows (returned in ``parts`` as ``"m0"``, ``"m1"`` ...).  ``switch``: orbits after the
     warm-up at which the moments come on: 1 (default) at the end of the data orbit, as the controller
-    commands them; ``-warmup``: from the start (no switch-on transient left in the run)."""
+    commands them; ``-warmup``: from the start (no switch-on transient left in the run).  ``ramp``:
+    orbits over which they come on as a raised cosine (0: a step; ``controller.ramp``)."""
     craft = case.craft()
     plant = AgenaPlant(craft)
     period = craft.orbit.period
@@ -116,9 +117,9 @@ def responses(case: Case, *, orbits: int = 30, warmup: int = 8, step: float = 20
         comps = np.array([rows[i][2] for i in idx])
         x0 = np.repeat(plant.nominal_state()[None, :], len(idx), axis=0)
         off = EnvironmentTorque(craft, env, magnetic_moment=mags, area_moment=areas, solar=solar)
-        on = EnvironmentTorque(craft, env, magnetic_moment=mags, area_moment=areas, compensating_moment=comps,
-                               solar=solar)
         n_s = n_w + round(switch * period / step)  # the step at which the moments come on
+        on = EnvironmentTorque(craft, env, magnetic_moment=mags, area_moment=areas, compensating_moment=comps,
+                               solar=solar, ramp=(n_s * step, ramp * period) if ramp > 0 else None)
         if not 0 <= n_s <= n_w + n_r:
             raise ValueError("switch must lie between -warmup and orbits")
         _, xs1 = plant.propagate(0.0, x0, step, n_s, off)
@@ -161,7 +162,9 @@ def best_moment(r: Responses, *, metric: str = "window", roll_growth: float | No
     """The constant moment (A m^2) minimising pitch's ``metric`` ("window": half peak-to-peak over the
     window; "orbit": the mean per-orbit half peak-to-peak) for the linearised response ``base + J m``,
     with roll's and yaw's same measure kept within ``roll_growth`` and ``yaw_growth`` of their values
-    without compensation (None: free).  A linear programme over every ``thin``-th sample."""
+    without compensation (None: free).  A linear programme over every ``thin``-th sample
+    (:func:`~.identification.constrained_moment`, which the controller's ``constrained`` criterion
+    runs on its identified model)."""
     sel = window(r, first, last)
     t = r.t[sel][::thin]
     b = r.base[sel][::thin]
@@ -171,45 +174,9 @@ def best_moment(r: Responses, *, metric: str = "window", roll_growth: float | No
     else:
         k = np.floor((t - t[0]) / r.period + 1e-9).astype(int)
         groups = [k == i for i in range(k.max()) if np.sum(k == i) > 1]
-    g = len(groups)
-    n_var = 3 + 6 * g  # m, then (upper, lower) per group per axis
-    a_ub, b_ub = [], []
-
-    def ul(axis: int, i: int) -> tuple[int, int]:
-        return 3 + 2 * (axis * g + i), 3 + 2 * (axis * g + i) + 1
-
-    for axis in range(3):
-        for i, grp in enumerate(groups):
-            u, lo = ul(axis, i)
-            jg, bg = jac[grp, axis], b[grp, axis]
-            n = len(bg)
-            rows_u = np.zeros((n, n_var))
-            rows_u[:, 0:3] = jg
-            rows_u[:, u] = -1.0  # b + J m <= u
-            rows_l = np.zeros((n, n_var))
-            rows_l[:, 0:3] = -jg
-            rows_l[:, lo] = 1.0  # l <= b + J m
-            a_ub += [rows_u, rows_l]
-            b_ub += [-bg, bg]
-    for axis, growth in ((0, roll_growth), (2, yaw_growth)):
-        if growth is None:
-            continue
-        row = np.zeros(n_var)
-        for i, grp in enumerate(groups):
-            u, lo = ul(axis, i)
-            row[u], row[lo] = 1.0, -1.0
-        before = sum(np.ptp(b[grp, axis]) for grp in groups)
-        a_ub.append(row[None, :])
-        b_ub.append(np.array([growth * before]))
-    c = np.zeros(n_var)
-    for i in range(g):
-        u, lo = ul(1, i)
-        c[u], c[lo] = 1.0, -1.0
-    res = linprog(c, A_ub=np.vstack(a_ub), b_ub=np.concatenate(b_ub), bounds=[(None, None)] * n_var,
-                  method="highs")
-    if not res.success:
-        raise RuntimeError(f"the linear programme failed: {res.message}")
-    return res.x[0:3]
+    roll_max = None if roll_growth is None else roll_growth * sum(np.ptp(b[grp, 0]) for grp in groups)
+    yaw_max = None if yaw_growth is None else yaw_growth * sum(np.ptp(b[grp, 2]) for grp in groups)
+    return constrained_moment(b, jac, groups, roll_max=roll_max, yaw_max=yaw_max)
 
 
 def quadratic_moment(r: Responses, weights: tuple[float, float, float] = (1.0, 1.0, 1.0), first: int = 2,

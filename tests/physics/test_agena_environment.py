@@ -17,6 +17,7 @@ from spacecraft_sim.agena.environment import (
     aerodynamic_torque,
     harris_priester_density,
     magnetic_torque,
+    ramp_factor,
     solar_torque,
 )
 from spacecraft_sim.constants import FT_LBF
@@ -84,6 +85,41 @@ def test_compiled_environment_torque_equals_pure_functions():
     tq = EnvironmentTorque(craft, env, magnetic_moment=moments, area_moment=areas, compensating_moment=[1.0, -2.0, 0.5])
     for t in (0.0, 505.0, 775.0):  # grid times (between them the table is interpolated linearly)
         assert tq(t, x) == pytest.approx(tq.reference(t, x), rel=1e-12, abs=1e-18)
+
+
+def test_ramp_is_a_raised_cosine_with_zero_rate_at_both_ends():
+    """The switch-on of the compensating moment (controller.ramp): 0 before t_on, (1 - cos(pi u)) / 2
+    for u = (t - t_on) / T in [0, 1] -- 1/2 at mid-ramp, sin^2(pi/8) at a quarter --, 1 after; its
+    rate is zero at both ends (a half-sine pulse, no step in the torque's rate); T = 0: a step."""
+    t_on, T = 1000.0, 600.0
+    assert ramp_factor(999.9, t_on, T) == 0.0 and ramp_factor(t_on, t_on, T) == 0.0
+    assert ramp_factor(t_on + 0.5 * T, t_on, T) == pytest.approx(0.5, abs=1e-15)
+    assert ramp_factor(t_on + 0.25 * T, t_on, T) == pytest.approx(math.sin(math.pi / 8) ** 2, rel=1e-14)
+    assert ramp_factor(t_on + T, t_on, T) == 1.0 and ramp_factor(1e9, t_on, T) == 1.0
+    h = 1e-3
+    assert abs(ramp_factor(t_on + h, t_on, T) - ramp_factor(t_on, t_on, T)) / h < 1e-7  # O(h) slope ~ 0
+    assert abs(ramp_factor(t_on + T, t_on, T) - ramp_factor(t_on + T - h, t_on, T)) / h < 1e-7
+    mid = (ramp_factor(t_on + 0.5 * T + h, t_on, T) - ramp_factor(t_on + 0.5 * T - h, t_on, T)) / (2 * h)
+    assert mid == pytest.approx(math.pi / (2 * T), rel=1e-6)  # the peak rate of the half-sine
+    assert ramp_factor(t_on - 1e-9, t_on, 0.0) == 0.0 and ramp_factor(t_on, t_on, 0.0) == 1.0
+
+
+def test_ramped_compensating_moment_scales_its_torque_only():
+    """With a ramp, the torque is the uncompensated one plus the ramp's share of the compensating
+    moment's m x B (the magnetic torque is linear in the moment), in the compiled and pure paths."""
+    craft = table2_typical(500)
+    plant = AgenaPlant(craft)
+    env = OrbitEnvironment.build(plant, 1200.0, 5.0, field="dipole")
+    x = plant.nominal_state()[None, :]
+    comp = np.array([3.0, -4.0, 2.0])
+    off = EnvironmentTorque(craft, env)
+    full = EnvironmentTorque(craft, env, compensating_moment=comp)
+    ramped = EnvironmentTorque(craft, env, compensating_moment=comp, ramp=(200.0, 600.0))
+    for t in (100.0, 200.0, 350.0, 500.0, 800.0, 1000.0):
+        f = ramp_factor(t, 200.0, 600.0)
+        expect = off(t, x) + f * (full(t, x) - off(t, x))
+        assert ramped(t, x) == pytest.approx(expect, rel=1e-12, abs=1e-20)
+        assert ramped.reference(t, x) == pytest.approx(expect, rel=1e-12, abs=1e-20)
 
 
 def test_orbit_environment_magnitudes():
