@@ -135,7 +135,9 @@ class AgenaController(Section):
     constrained (the predicted pitch half peak-to-peak minimised with roll's within +10 % and yaw's
     not growing; a linear programme on the identified model's responses).  ramp: orbits over which
     the moment comes on as a raised cosine, predicted the same way (0: a step at the data orbit's
-    end).  docs/agena_compensation.md."""
+    end).  shaping: K raised-cosine pulses per axis over the orbit after the command, each within
+    +-shaping_limit, chosen with the moment by the constrained criterion so that the switch-on does not
+    excite the 1.37 w0 mode.  docs/agena_compensation.md."""
 
     type: Annotated[Literal["compensation", "none", "external"], CHOICE]
     data_start: Annotated[float, Q("", lo=0.0, hi=100.0)] = 8.0  # orbits before the data orbit
@@ -145,6 +147,8 @@ class AgenaController(Section):
     # least_squares: Eqs. 23-24 (the paper); constrained: pitch half p-p minimised, roll <= +10 %, yaw not growing
     criterion: Annotated[Literal["least_squares", "constrained"], CHOICE] = "least_squares"
     ramp: Annotated[float, Q("", lo=0.0, hi=10.0)] = 0.0  # orbits: raised-cosine switch-on (0: a step)
+    shaping: Annotated[int, Int(0, 12)] = 0  # pulses per axis over the orbit after the command (constrained only)
+    shaping_limit: Annotated[float, Q("A*m**2", lo=0.0, hi=1e3)] = 5.0  # |pulse| at most
 
 
 class AgenaPlantSpec(Section):
@@ -297,6 +301,9 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> AgenaSc
         ratio = sensors["horizon"]["interval"] / ctl["model_step"]
         if abs(ratio - round(ratio)) > 1e-9 * ratio:
             raise ScenarioError("controller.model_step", "must divide sensors.horizon.interval")
+        if ctl["shaping"] and ctl["criterion"] != "constrained":
+            raise ScenarioError("controller.shaping", "the shaping pulses are chosen by the constrained criterion: "
+                                "set controller.criterion: constrained")
         if len(craft.cmgs) % 2:
             raise ScenarioError("cmgs", "the identification (Eqs. 14-16) works on vee pairs: an even number")
         need = (ctl["data_start"] + 1.0) * craft.orbit.period + sensors["horizon"]["interval"]

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .environment import EnvironmentTorque, OrbitEnvironment
+from .environment import EnvironmentTorque, OrbitEnvironment, SwitchOn
 from .identification import (
     INITIAL_NAMES,
     Estimate,
@@ -71,7 +71,7 @@ def run_compensation(craft: Craft, *, orbits: int = 30, step: float = 10.0, nois
                      field: str = "igrf", warmup_orbits: int = 8,
                      data_orbits: int = 1, weights: tuple[float, float, float] = (1.0, 1.0, 1.0),
                      estimate_initial_state: bool = False, criterion: str = "least_squares",
-                     ramp_orbits: float = 0.0) -> CompensationRun:
+                     ramp_orbits: float = 0.0, shaping: int = 0, shaping_limit: float = 5.0) -> CompensationRun:
     """Fly ``craft`` from the nominal state for ``warmup_orbits`` (so that the free librations excited
     by switching the disturbances on have decayed: the flight data of the paper are of a craft long in
     orbit; the run's orbit 1 starts after the warm-up), then for one orbit, identify the magnetic and area moments
@@ -85,8 +85,10 @@ def run_compensation(craft: Craft, *, orbits: int = 30, step: float = 10.0, nois
     from the same data) with offsets on its angles and rates estimated after the moments (experimental:
     see docs/agena_equations.md); otherwise it starts from the true state.
 
-    ``criterion`` and ``ramp_orbits``: the controller's ``criterion`` and ``ramp`` (the moment comes on
-    as a raised cosine over that many orbits from the end of orbit 1, predicted and flown alike)."""
+    ``criterion``, ``ramp_orbits``, ``shaping``, ``shaping_limit``: the controller's ``criterion``,
+    ``ramp``, ``shaping`` and ``shaping_limit`` (the moment comes on as a raised cosine over that many
+    orbits from the end of orbit 1, with ``shaping`` pulses per axis over the next orbit, predicted and
+    flown alike; :class:`~.environment.SwitchOn`)."""
     wall0 = time.perf_counter()
     plant = AgenaPlant(craft)
     period = craft.orbit.period
@@ -118,13 +120,18 @@ def run_compensation(craft: Craft, *, orbits: int = 30, step: float = 10.0, nois
     _, x_model_end = runner.run(p_hat[None, :])
     t_pred = t_w + n1 * step + sample_interval * np.arange(horizon_orbits * per_orbit + 1)
     t_on = t_w + n1 * step
-    ramp = (t_on, ramp_orbits * period) if ramp_orbits > 0 else None
-    predictor = ModelRunner(craft, env, x_model_end[0], t_pred, step=step, t_start=t_on, ramp=ramp)
-    delta_m, _ = compensating_moments(predictor, p_hat[:6], per_orbit=per_orbit, weights=weights, criterion=criterion)
+    switch_on = SwitchOn(t_on, ramp_orbits * period, shaping, period)
+    shaped = ramp_orbits > 0 or shaping > 0
+    predictor = ModelRunner(craft, env, x_model_end[0], t_pred, step=step, t_start=t_on,
+                            switch_on=switch_on if shaped else None)
+    theta, _ = compensating_moments(predictor, p_hat[:6], per_orbit=per_orbit, weights=weights, criterion=criterion,
+                                    pulse_limit=shaping_limit)
+    delta_m = theta[0:3]
     # fly on: baseline and compensated from the true state at the end of orbit 1
     rest = n_total - n1
     x_both = np.stack([xs1[-1], xs1[-1]])
-    both = EnvironmentTorque(craft, env, compensating_moment=np.stack([np.zeros(3), delta_m]), ramp=ramp)
+    both = EnvironmentTorque(craft, env, compensating_moment=np.stack([np.zeros_like(theta), theta]),
+                             switch_on=switch_on if shaped else None)
     ts2, xs2 = plant.propagate(t_w + n1 * step, x_both, step, rest, both)
     t = np.concatenate([ts1, ts2[1:]]) - t_w
     base = _history(plant, np.concatenate([xs1, xs2[1:, 0]]))

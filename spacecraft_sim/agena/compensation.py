@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..scenario_agena import AgenaScenario
-from .environment import OrbitEnvironment, ramp_factor
+from .environment import OrbitEnvironment, SwitchOn
 from .identification import Estimate, ModelRunner, compensating_moments, identify
 from .plant import AgenaPlant
 
@@ -44,8 +44,10 @@ class CompensationController:
         self.tau = self.plant.tau_nominal.copy()
         self.dipole = np.zeros(3)
         self.moment = np.zeros(3)  # the compensating moment chosen (A m^2): the dipole once the ramp is over
-        self.t_on = math.inf
+        self.theta = np.zeros(3)  # the switch-on's parameters (moment, shaping pulses)
+        self.switch_on = SwitchOn(math.inf)
         self.ramp = float(s.controller.get("ramp", 0.0)) * s.period  # s
+        self.pulses = int(s.controller.get("shaping", 0))
         self.estimate: Estimate | None = None
         self.identification_wall = 0.0
         self.k_start = self.k_end = -1
@@ -94,7 +96,7 @@ class CompensationController:
             self._identify()
         if self.estimate is None:
             return self.dipole.copy(), self.tau.copy()
-        return self.moment * ramp_factor(k * self.s.step_ns * 1e-9, self.t_on, self.ramp), self.tau.copy()
+        return self.switch_on.moment(k * self.s.step_ns * 1e-9, self.theta), self.tau.copy()
 
     def _identify(self) -> None:
         wall0 = time.perf_counter()
@@ -117,11 +119,16 @@ class CompensationController:
         p_hat = est.p_full
         _, x_end = runner.run(p_hat[None, :])
         t_pred = t[-1] + interval * np.arange(c["horizon_orbits"] * self.per_orbit + 1)
-        self.t_on = float(t[-1])
-        predictor = ModelRunner(s.craft, env, x_end[0], t_pred, step=model_step, t_start=self.t_on,
-                                ramp=(self.t_on, self.ramp) if self.ramp > 0 else None)
-        delta_m, _ = compensating_moments(predictor, p_hat[:6], per_orbit=self.per_orbit, weights=c["weights"],
-                                          criterion=c.get("criterion", "least_squares"))
-        self.moment = np.asarray(delta_m, dtype=float)
+        t_on = float(t[-1])
+        self.switch_on = SwitchOn(t_on, self.ramp, self.pulses, s.period)
+        shaped = self.ramp > 0 or self.pulses > 0
+        predictor = ModelRunner(s.craft, env, x_end[0], t_pred, step=model_step, t_start=t_on,
+                                switch_on=self.switch_on if shaped else None)
+        theta, _ = compensating_moments(predictor, p_hat[:6], per_orbit=self.per_orbit, weights=c["weights"],
+                                        criterion=c.get("criterion", "least_squares"),
+                                        pulse_limit=float(c.get("shaping_limit", 5.0)))
+        self.theta = np.zeros(self.switch_on.size)
+        self.theta[:len(theta)] = theta
+        self.moment = self.theta[0:3].copy()
         self.estimate = est
         self.identification_wall = time.perf_counter() - wall0

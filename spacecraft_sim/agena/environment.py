@@ -214,33 +214,75 @@ def ramp_factor(t: float, t_on: float, duration: float) -> float:
     return 0.5 * (1.0 - math.cos(math.pi * (t - t_on) / duration))
 
 
+@dataclass(frozen=True)
+class SwitchOn:
+    """How the compensating moment is applied from ``t_on`` (s): a parameter vector
+    ``theta = (m (3), c (3 K))`` gives ``m ramp_factor(t, t_on, ramp) + sum_i c_i p_i(t) e_axis(i)``, the
+    constant moment ``m`` switched on over ``ramp`` s, plus ``K = pulses`` raised-cosine pulses per axis
+    (``sin^2``, width ``2 span / K``, centred at ``t_on + (i + 1) span / K``: half-overlapping, over
+    ``[t_on, t_on + span (1 + 1/K)]``), with which the controller shapes the switch-on so that it does
+    not excite the craft's lightly damped 1.37 w0 mode (docs/agena_compensation.md)."""
+
+    t_on: float
+    ramp: float = 0.0
+    pulses: int = 0
+    span: float = 0.0
+
+    @property
+    def size(self) -> int:
+        return 3 + 3 * self.pulses
+
+    def basis(self, t: float) -> Array:
+        """``(3, size)``: the moment at ``t`` is ``basis(t) @ theta``."""
+        g = np.zeros((3, self.size))
+        g[:, 0:3] = np.eye(3) * ramp_factor(t, self.t_on, self.ramp)
+        if self.pulses:
+            width = 2.0 * self.span / self.pulses
+            for i in range(self.pulses):
+                u = (t - self.t_on - i * self.span / self.pulses) / width
+                if 0.0 < u < 1.0:
+                    g[:, 3 + 3 * i:6 + 3 * i] = np.eye(3) * math.sin(math.pi * u) ** 2
+        return g
+
+    def moment(self, t: float, theta: ArrayLike) -> Array:
+        """The moment(s) at ``t`` for ``theta`` (size,) or a batch (B, size): (3,) or (B, 3)."""
+        return np.asarray(theta, dtype=float) @ self.basis(t).T
+
+
 class EnvironmentTorque:
     """``torque_ext(t, x)`` for :meth:`AgenaPlant.step`: magnetic + aerodynamic + solar torque.
 
     ``magnetic_moment``, ``area_moment`` and ``compensating_moment`` may carry a leading batch axis
     matching that of ``x`` (the perturbation runs of the identification).  ``ramp``: ``(t_on, T)``,
     the compensating moment is scaled by :func:`ramp_factor` (off before ``t_on``, a raised cosine
-    over ``T`` s, then full); None: always full (a moment already on, or a step at the run's start)."""
+    over ``T`` s, then full); None: always full (a moment already on, or a step at the run's start).
+    ``switch_on``: a :class:`SwitchOn`; ``compensating_moment`` then holds its parameters ``theta``
+    (size,) or (B, size) (``ramp`` is the shorthand for ``SwitchOn(t_on, T)``)."""
 
     def __init__(self, craft: Craft, env: OrbitEnvironment, *, magnetic_moment: ArrayLike | None = None,
                  area_moment: ArrayLike | None = None, compensating_moment: ArrayLike = (0.0, 0.0, 0.0),
-                 solar: bool = True, ramp: tuple[float, float] | None = None):
+                 solar: bool = True, ramp: tuple[float, float] | None = None, switch_on: SwitchOn | None = None):
         self.craft, self.env = craft, env
         self.magnetic_moment = np.asarray(craft.magnetic_moment if magnetic_moment is None else magnetic_moment, float)
         self.area_moment = np.asarray(craft.area_moment if area_moment is None else area_moment, float)
         self.compensating_moment = np.asarray(compensating_moment, dtype=float)
         self.solar = solar
-        self.ramp = ramp
+        self.switch_on = switch_on if ramp is None else SwitchOn(*ramp)
         self.omega0 = craft.orbit.mean_motion
         self._solar_rows = solar_torque(craft.solar, self.omega0, env.t - craft.orbit.t_node)
+
+    def compensating_at(self, t: float) -> Array:
+        """The compensating moment(s) applied at ``t`` (A m^2): (3,) or (B, 3)."""
+        if self.switch_on is None:
+            return self.compensating_moment
+        return self.switch_on.moment(t, self.compensating_moment)
 
     def __call__(self, t: float, x: Array) -> Array:
         """Compiled path (:func:`_torque_kernel`); :meth:`reference` is the same with the pure functions."""
         row = self.env.at(t)
         solar = self.env.at(t, self._solar_rows) if self.solar else np.zeros(3)
         rows = x.reshape(-1, x.shape[-1])
-        comp = self.compensating_moment if self.ramp is None else self.compensating_moment * ramp_factor(t, *self.ramp)
-        m_total = np.atleast_2d(self.magnetic_moment + comp)
+        m_total = np.atleast_2d(self.magnetic_moment + self.compensating_at(t))
         area = np.atleast_2d(self.area_moment)
         out = _torque_kernel(rows, row, np.ascontiguousarray(m_total), np.ascontiguousarray(area),
                              0.5 * self.craft.drag_coefficient, solar)
@@ -253,8 +295,7 @@ class EnvironmentTorque:
         a = body_from_orbit(x[..., 0:4])
         b_body = a @ row[0:3]
         air_body = a @ row[3:6]
-        comp = self.compensating_moment if self.ramp is None else self.compensating_moment * ramp_factor(t, *self.ramp)
-        torque = magnetic_torque(self.magnetic_moment, comp, b_body)
+        torque = magnetic_torque(self.magnetic_moment, self.compensating_at(t), b_body)
         torque = torque + aerodynamic_torque(self.area_moment, air_body, row[6], self.craft.drag_coefficient)
         if self.solar:
             torque = torque + solar_torque(self.craft.solar, self.omega0, t - self.craft.orbit.t_node)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .environment import EnvironmentTorque, OrbitEnvironment
+from .environment import EnvironmentTorque, OrbitEnvironment, SwitchOn
 from .parameters import Craft
 from .plant import AgenaPlant
 from .sensors import horizon_roll_pitch
@@ -173,9 +173,10 @@ class ModelRunner:
     step: float = 10.0
     t_start: float = 0.0
     compensating_moment: Array = field(default_factory=lambda: np.zeros(3))
-    ramp: tuple[float, float] | None = None
-    """``(t_on, T)`` s: the compensating moment comes on as a raised cosine (:func:`~.environment.ramp_factor`),
-    as the controller applies it; None: full from ``t_start`` (a step)."""
+    switch_on: SwitchOn | None = None
+    """How the compensating moment comes on, as the controller applies it (a raised-cosine ramp and
+    shaping pulses, :class:`~.environment.SwitchOn`; the compensating moments are then its parameters
+    ``theta``); None: the moment, full from ``t_start`` (a step)."""
     yaw_parameter: bool = False
     """Shorthand for ``initial=("yaw0",)``."""
     initial: tuple[str, ...] = ()
@@ -216,7 +217,7 @@ class ModelRunner:
         params = np.atleast_2d(np.asarray(params, dtype=float))
         comp = self.compensating_moment if compensating is None else np.asarray(compensating, dtype=float)
         torque = EnvironmentTorque(self.craft, self.env, magnetic_moment=params[:, 0:3], area_moment=params[:, 3:6],
-                                   compensating_moment=comp, ramp=self.ramp)
+                                   compensating_moment=comp, switch_on=self.switch_on)
         n_steps = round((self.t_samples[-1] - self.t_start) / self.step)
         every = round((self.t_samples[1] - self.t_samples[0]) / self.step)
         x0 = self.start_states(params)
@@ -350,21 +351,23 @@ def libration_coefficients(runner: ModelRunner, states: Array, per_orbit: int, i
 
 
 def constrained_moment(base: Array, jac: Array, groups: Sequence[Array] | None = None, *,
-                       roll_max: float | None = None, yaw_max: float | None = None) -> Array:
+                       roll_max: float | None = None, yaw_max: float | None = None,
+                       bounds: Sequence[tuple[float | None, float | None]] | None = None) -> Array:
     """The moment change ``m`` (A m^2) minimising pitch's half peak-to-peak in the linearised
-    response ``base + jac m`` -- ``base`` (N, 3) roll, pitch, yaw (rad), ``jac`` (N, 3 axes, 3 m) per
-    A m^2 -- summed over the sample ``groups`` (boolean masks; None: one group, all samples), with
+    response ``base + jac m`` -- ``base`` (N, 3) roll, pitch, yaw (rad), ``jac`` (N, 3 axes, M) per
+    unit of each of the M inputs (the three moment axes, A m^2) -- summed over the sample ``groups``
+    (boolean masks; None: one group, all samples), with
     roll's and yaw's summed peak-to-peak kept within ``roll_max`` and ``yaw_max`` (rad; None: free).
     The peak-to-peak of an affine function is convex in ``m``: a linear programme in ``m`` and an
-    (upper, lower) bound per group and axis."""
+    (upper, lower) bound per group and axis.  ``bounds``: (lo, hi) per input (None: free)."""
     from scipy.optimize import linprog
 
     groups = [np.ones(len(base), bool)] if groups is None else list(groups)
-    g = len(groups)
-    n_var = 3 + 6 * g
+    g, n_m = len(groups), jac.shape[-1]
+    n_var = n_m + 6 * g
 
     def ul(axis: int, i: int) -> tuple[int, int]:
-        return 3 + 2 * (axis * g + i), 3 + 2 * (axis * g + i) + 1
+        return n_m + 2 * (axis * g + i), n_m + 2 * (axis * g + i) + 1
 
     a_ub, b_ub = [], []
     for axis in range(3):
@@ -372,30 +375,33 @@ def constrained_moment(base: Array, jac: Array, groups: Sequence[Array] | None =
             u, lo = ul(axis, i)
             jg, bg = jac[grp, axis], base[grp, axis]
             rows_u = np.zeros((len(bg), n_var))
-            rows_u[:, 0:3] = jg
+            rows_u[:, 0:n_m] = jg
             rows_u[:, u] = -1.0  # b + J m <= u
             rows_l = np.zeros((len(bg), n_var))
-            rows_l[:, 0:3] = -jg
+            rows_l[:, 0:n_m] = -jg
             rows_l[:, lo] = 1.0  # l <= b + J m
             a_ub += [rows_u, rows_l]
             b_ub += [-bg, bg]
-    for axis, limit in ((0, roll_max), (2, yaw_max)):
-        if limit is None:
+    for axis, most in ((0, roll_max), (2, yaw_max)):
+        if most is None:
             continue
         row = np.zeros(n_var)
         for i in range(g):
             u, lo = ul(axis, i)
             row[u], row[lo] = 1.0, -1.0
         a_ub.append(row[None, :])
-        b_ub.append(np.array([limit]))
+        b_ub.append(np.array([most]))
+    box: list[tuple[float | None, float | None]] = [(None, None)] * n_var
+    if bounds is not None:
+        box[:n_m] = list(bounds)
     c = np.zeros(n_var)
     for i in range(g):
         u, lo = ul(1, i)
         c[u], c[lo] = 1.0, -1.0
-    res = linprog(c, A_ub=np.vstack(a_ub), b_ub=np.concatenate(b_ub), bounds=[(None, None)] * n_var, method="highs")
+    res = linprog(c, A_ub=np.vstack(a_ub), b_ub=np.concatenate(b_ub), bounds=box, method="highs")
     if not res.success:
         raise RuntimeError(f"the linear programme failed: {res.message}")
-    return res.x[0:3]
+    return res.x[0:n_m]
 
 
 CRITERIA = ("least_squares", "constrained")
@@ -408,32 +414,38 @@ YAW_GROWTH = 1.0
 
 def compensating_moments(runner: ModelRunner, p: ArrayLike, *, dm: float = 1.0, iterations: int = 2,
                          per_orbit: int | None = None, weights: ArrayLike = (1.0, 1.0, 1.0),
-                         criterion: str = "least_squares", skip_orbits: int = 0,
-                         thin: int = 3) -> tuple[Array, Array]:
+                         criterion: str = "least_squares", skip_orbits: int = 1, thin: int = 3,
+                         pulse_limit: float = 5.0) -> tuple[Array, Array]:
     """``Delta m`` (A m^2) minimising the predicted roll, pitch and yaw librations (Eqs. 23-24):
     ``alpha = -(X^T X)^-1 X^T x_n``, ``Delta m_j = alpha_j dm``, iterated.  ``runner`` predicts over the
-    chosen horizon (its ``x_start``/``t_start`` are the state at the command time; its ``ramp`` the
-    way the moment is applied).  Returns ``(Delta m, history of the criterion)``.  ``weights`` (roll,
+    chosen horizon (its ``x_start``/``t_start`` are the state at the command time; its ``switch_on`` the
+    way the moment is applied: then ``Delta m`` is the :class:`~.environment.SwitchOn` parameters, the
+    moment and the pulses).  Returns ``(Delta m, history of the criterion)``.  ``weights`` (roll,
     pitch, yaw) weigh the axes in the quadratic criterion (the paper weighs them equally).
 
     ``criterion="constrained"``: on the same predicted responses (linearised about the current
-    moment, iterated), pitch's half peak-to-peak over the prediction -- from ``skip_orbits`` whole
-    orbits after its start, every ``thin``-th sample -- minimised with roll's within
-    :data:`ROLL_GROWTH` and yaw's within :data:`YAW_GROWTH` of the predicted values without
-    compensation (:func:`constrained_moment`); the history holds pitch's predicted half peak-to-peak."""
+    command, iterated), pitch's half peak-to-peak over the prediction -- from ``skip_orbits`` whole
+    orbits after its start (1: the orbit of the switch-on is left out, as the report's orbits 3-30
+    leave out orbit 2), every ``thin``-th sample -- minimised with roll's within :data:`ROLL_GROWTH`
+    and yaw's within :data:`YAW_GROWTH` of the predicted values without compensation
+    (:func:`constrained_moment`), the shaping pulses within ``+-pulse_limit`` A m^2; the history holds
+    pitch's predicted half peak-to-peak."""
     if criterion not in CRITERIA:
         raise ValueError(f"unknown criterion {criterion!r}; use one of {CRITERIA}")
     p = np.asarray(p, dtype=float)
     if per_orbit is None:
         per_orbit = round(2 * np.pi / runner.craft.orbit.mean_motion / (runner.t_samples[1] - runner.t_samples[0]))
-    m = np.array(runner.compensating_moment, dtype=float)
+    n_m = 3 if runner.switch_on is None else runner.switch_on.size
+    start = np.zeros(n_m)
+    start[0:3] = runner.compensating_moment[0:3]
+    m = start.copy()
     sel = slice(skip_orbits * per_orbit, None, thin)
     history = []
     limits: tuple[float, float] | None = None
     for _ in range(iterations):
-        comps = np.repeat(m[None, :], 4, axis=0)
-        comps[1:] += dm * np.eye(3)
-        states, _ = runner.run(np.repeat(p[None, :], 4, axis=0), compensating=comps)
+        comps = np.repeat(m[None, :], 1 + n_m, axis=0)
+        comps[1:] += dm * np.eye(n_m)
+        states, _ = runner.run(np.repeat(p[None, :], 1 + n_m, axis=0), compensating=comps)
         if criterion == "least_squares":
             xs = libration_coefficients(runner, states, per_orbit, weights=weights)
             x_n = xs[0]
@@ -442,17 +454,18 @@ def compensating_moments(runner: ModelRunner, p: ArrayLike, *, dm: float = 1.0, 
             alpha, *_ = np.linalg.lstsq(big_x, -x_n, rcond=None)  # Eq. (23): 0 = x_n + X alpha
             m = m + alpha * dm  # Eq. (24)
             continue
-        ang = AgenaPlant.angles(states)[:, sel, 0:3]  # (4, N, 3)
-        if limits is None:  # without compensation: the moment the runner starts from, off
-            off, _ = runner.run(p[None, :], compensating=np.zeros((1, 3)))
+        ang = AgenaPlant.angles(states)[:, sel, 0:3]  # (1 + M, N, 3)
+        if limits is None:  # without compensation
+            off, _ = runner.run(p[None, :], compensating=np.zeros((1, n_m)))
             a0 = AgenaPlant.angles(off[0])[sel, 0:3]
             limits = (ROLL_GROWTH * float(np.ptp(a0[:, 0])), YAW_GROWTH * float(np.ptp(a0[:, 2])))
         history.append(0.5 * float(np.ptp(ang[0, :, 1])))
-        jac = np.moveaxis(ang[1:] - ang[0], 0, -1) / dm  # (N, 3 axes, 3 m)
-        m = m + constrained_moment(ang[0], jac, roll_max=limits[0], yaw_max=limits[1])
+        jac = np.moveaxis(ang[1:] - ang[0], 0, -1) / dm  # (N, 3 axes, M)
+        box = [(None, None)] * 3 + [(-pulse_limit - v, pulse_limit - v) for v in m[3:]]
+        m = m + constrained_moment(ang[0], jac, roll_max=limits[0], yaw_max=limits[1], bounds=box)
     states, _ = runner.run(p[None, :], compensating=m[None, :])
     if criterion == "least_squares":
         history.append(float(np.linalg.norm(libration_coefficients(runner, states, per_orbit, weights=weights)[0])))
     else:
         history.append(0.5 * float(np.ptp(AgenaPlant.angles(states[0])[sel, 1])))
-    return m - np.asarray(runner.compensating_moment, dtype=float), np.array(history)
+    return m - start, np.array(history)

@@ -14,6 +14,7 @@ from spacecraft_sim.agena.environment import (
     BULGE_LAG,
     EnvironmentTorque,
     OrbitEnvironment,
+    SwitchOn,
     aerodynamic_torque,
     harris_priester_density,
     magnetic_torque,
@@ -120,6 +121,26 @@ def test_ramped_compensating_moment_scales_its_torque_only():
         expect = off(t, x) + f * (full(t, x) - off(t, x))
         assert ramped(t, x) == pytest.approx(expect, rel=1e-12, abs=1e-20)
         assert ramped.reference(t, x) == pytest.approx(expect, rel=1e-12, abs=1e-20)
+
+
+def test_switch_on_pulses_are_half_overlapping_and_sum_to_one_inside():
+    """K sin^2 pulses of width 2 span / K every span / K: sin^2 + cos^2 = 1 wherever two overlap, so
+    their sum is 1 over [t_on + span/K, t_on + span], each pulse peaks (1) at its centre and is zero at
+    its edges; the constant moment's column is the ramp's."""
+    k, span, t_on = 4, 6000.0, 500.0
+    sw = SwitchOn(t_on, 600.0, k, span)
+    assert sw.size == 3 + 3 * k
+    for t in np.linspace(t_on + span / k, t_on + span, 17):
+        g = sw.basis(t)
+        assert g[0, 3::3].sum() == pytest.approx(1.0, abs=1e-12)
+        assert g[1, 4::3].sum() == pytest.approx(1.0, abs=1e-12) and np.all(g[1, 3::3] == 0.0)
+        assert np.allclose(g[:, 0:3], np.eye(3) * ramp_factor(t, t_on, 600.0), rtol=0, atol=0)
+    for i in range(k):
+        centre = t_on + (i + 1) * span / k
+        assert sw.basis(centre)[2, 5 + 3 * i] == pytest.approx(1.0, abs=1e-15)
+    assert np.all(sw.basis(t_on)[:, 3:] == 0.0) and np.all(sw.basis(t_on + span * (1 + 1 / k))[:, 3:] == 0.0)
+    theta = np.arange(sw.size, dtype=float)
+    assert sw.moment(t_on + 1e5, theta) == pytest.approx(theta[0:3], rel=0, abs=0)  # after: the moment alone
 
 
 def test_orbit_environment_magnitudes():

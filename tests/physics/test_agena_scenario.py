@@ -62,6 +62,8 @@ def _raw() -> dict:
     (lambda d: d["sensors"]["horizon"].update(interval="12 s"), "sensors.horizon.interval", "whole number of steps"),
     (lambda d: d["controller"].update(type="kalman"), "controller.type", "compensation, none, external"),
     (lambda d: d["controller"].update(data_start=40), "controller.data_start", "ends before the data orbit"),
+    (lambda d: d["controller"].update(criterion="least_squares", shaping=4), "controller.shaping", "constrained"),
+    (lambda d: d["controller"].update(criterion="minimax"), "controller.criterion", "least_squares, constrained"),
     (lambda d: d["craft"].update(products_of_inertia={"value": [9000, 0, 0], "unit": "slug*ft**2"}),
      "craft.products_of_inertia", "positive definite"),
     (lambda d: d.update(colour="red"), "colour", "unknown key"),
