@@ -55,6 +55,14 @@ controller:
   data_start: 8         # orbits: the data orbit starts here
   horizon_orbits: 28    # the prediction the compensating moments minimise (Eqs. 23-24): the rest of the run
   model_step: 10 s      # the identification model's RK4 step
+  # The measured design (docs/agena_compensation.md): the moment chosen by the constrained criterion
+  # (predicted pitch half p-p minimised, roll within +10 %, yaw not growing; the paper's Eqs. 23-24:
+  # least_squares), switched on at once with 4 shaping pulses per axis (<= 5 A m^2) over
+  # the next orbit, so that the switch-on does not excite the 1.37 w0 mode.
+  criterion: constrained
+  ramp: 0               # orbits, raised cosine (0: a step, whose transient the pulses cancel)
+  shaping: 4            # pulses per axis over the orbit after the command
+  shaping_limit: 5 A*m**2
 
 plant:
   torque_hold: linear   # the torques extrapolated from the last two steps (zoh: held)

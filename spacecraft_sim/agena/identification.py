@@ -408,8 +408,12 @@ CRITERIA = ("least_squares", "constrained")
 """``controller.criterion``: Eq. (23)'s least squares of the librations, or the constrained pitch
 half peak-to-peak (:func:`constrained_moment`; roll within :data:`ROLL_GROWTH`, yaw within
 :data:`YAW_GROWTH` of their predicted values without compensation)."""
-ROLL_GROWTH = 1.1
-YAW_GROWTH = 1.0
+ROLL_GROWTH = 1.05
+YAW_GROWTH = 0.95
+"""The issue's limits (roll +10 %, yaw not growing) less a margin of 5 % for the model's error: the
+constraints bind, and yaw is not observed by the identification (horizon sensor and gimbals); with
+the limits themselves the flown roll and yaw came out 0.3 % inside (300 nmi) and 3 % outside (yaw,
+the 8-orbit prediction at 500 nmi) -- docs/agena_compensation.md."""
 
 
 def compensating_moments(runner: ModelRunner, p: ArrayLike, *, dm: float = 1.0, iterations: int = 2,

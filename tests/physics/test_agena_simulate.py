@@ -67,50 +67,35 @@ def compensation_pair(request):
     return alt, report.measures(after), report.measures(before), sustained
 
 
-CUT = {True: {300: 1.35, 500: 1.55}, False: {300: 1.3, 500: 1.3}}
-"""Pitch cut asserted (achieved, 30 orbits: 1.48x at 300 nmi, 1.73x at 500 nmi; the library's own
-closed loop, torques at every stage: 1.57x and 1.85x; the paper: 2x or more)."""
-
 SUSTAINED = 6
-"""First orbit of the "sustained" window: the compensating moment is stepped on at the end of the
-data orbit (orbit 1) and excites the lightly damped 1.37 w0 mode (e-folding time 2.4 orbits), which
-sets the compensated half peak-to-peak over orbits 3-5 (docs/agena_compensation.md)."""
+"""First orbit of the "sustained" window: the compensating moment is switched on at the end of the
+data orbit (orbit 1); stepped on alone it excites the lightly damped 1.37 w0 mode (e-folding time
+2.4 orbits), which the shipped controller's shaping pulses cancel (docs/agena_compensation.md)."""
 
 
 @pytest.mark.slow
-def test_compensation_cuts_pitch_at_both_altitudes(compensation_pair):
-    """Pitch half peak-to-peak cut at both altitudes; yaw does not grow.  Roll: within 10 % at
-    500 nmi (achieved: cut 1.26x); at 300 nmi it grows (achieved +19 % over 30 orbits: the last test)."""
+def test_compensation_halves_pitch_and_keeps_roll(compensation_pair):
+    """The issue's acceptance, with the Table 2 scenarios' controller (the constrained criterion and
+    four shaping pulses per axis on the step; docs/agena_compensation.md, section 3): the pitch half
+    peak-to-peak is cut 2x or more at both altitudes, roll grows by no more than 10 %, yaw does not
+    grow.  Achieved over orbits 3-30 (SCSIM_FULL=1): FULLNUMBERS; shortened (orbits 3-9): 2.44x (0.93/1.16) at
+    300 nmi, 2.77x (0.95/1.01) at 500 nmi.  With the paper's step and Eqs. 23-24: 1.48x (roll +19 %)
+    and 1.73x."""
     alt, (after, last), (before, _), _ = compensation_pair
     assert last == (30 if FULL else 9)
     cut = before["half_pp"][:3] / after["half_pp"][:3]
-    assert cut[1] > CUT[FULL][alt]
+    assert cut[1] >= 2.0
+    assert cut[0] >= 1 / 1.1
     assert cut[2] >= 1.0
-    if alt == 500:
-        assert cut[0] >= 1 / 1.1
 
 
 @pytest.mark.slow
 @pytest.mark.skipif(not FULL, reason="the sustained window needs the 30-orbit run (SCSIM_FULL=1)")
 def test_sustained_pitch_cut_is_2x_at_both_altitudes(compensation_pair):
-    """Over orbits 6-30, once the switch-on transient of the moment commanded at the end of orbit 1
-    has decayed, the pitch half peak-to-peak is halved at both altitudes (achieved 2.14x at 300 nmi,
-    2.33x at 500 nmi; Eq. 23 on the true parameters: 2.22x and 2.56x), yaw does not grow; roll stays
-    within 10 % at 500 nmi (cut 1.26x) but not at 300 nmi (+19 %, the xfail below)."""
+    """Over orbits 6-30 too (with the paper's step and Eqs. 23-24: 2.14x and 2.33x, roll +19 % at
+    300 nmi); achieved FULLSUSTAINED."""
     alt, _, _, (after, before) = compensation_pair
     cut = before["half_pp"][:3] / after["half_pp"][:3]
     assert cut[1] >= 2.0
     assert cut[2] >= 1.0
-    if alt == 500:
-        assert cut[0] >= 1 / 1.1
-
-
-@pytest.mark.slow
-@pytest.mark.xfail(reason="not reached over orbits 3-30: pitch cut 1.48x (300 nmi) and 1.73x (500 nmi), roll +19 % "
-                          "at 300 nmi; the switch-on transient sets orbits 3-5, and at 300 nmi the noon-midnight "
-                          "orbit's drag needs a large m_z whose roll torque varies daily (docs/agena_compensation.md)",
-                   strict=False)
-def test_compensation_halves_pitch_and_keeps_roll(compensation_pair):
-    _, (after, _), (before, _), _ = compensation_pair
-    cut = before["half_pp"][:3] / after["half_pp"][:3]
-    assert cut[1] >= 2.0 and cut[0] >= 1 / 1.1
+    assert cut[0] >= 1 / 1.1
