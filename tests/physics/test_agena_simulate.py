@@ -78,10 +78,10 @@ def test_compensation_halves_pitch_and_keeps_roll(compensation_pair):
     """The issue's acceptance, with the Table 2 scenarios' controller (the constrained criterion and
     four shaping pulses per axis on the step; docs/agena_compensation.md, section 3): the pitch half
     peak-to-peak is cut 2x or more at both altitudes, roll grows by no more than 10 %, yaw does not
-    grow.  Achieved over orbits 3-30 (SCSIM_FULL=1): FULLNUMBERS; shortened (orbits 3-9): 2.44x (0.93/1.16) at
-    300 nmi, 2.77x (0.95/1.01) at 500 nmi.  With the paper's step and Eqs. 23-24: 1.48x (roll +19 %)
-    and 1.73x."""
-    alt, (after, last), (before, _), _ = compensation_pair
+    grow.  Achieved over orbits 3-30 (SCSIM_FULL=1): 2.11x (roll 0.95x, yaw 1.05x) at 300 nmi,
+    2.84x (1.05/1.05) at 500 nmi; shortened (orbits 3-9): 2.44x (0.93/1.16) and 2.77x (0.95/1.01).
+    With the paper's step and Eqs. 23-24: 1.48x (roll +19 %) and 1.73x over orbits 3-30."""
+    _, (after, last), (before, _), _ = compensation_pair
     assert last == (30 if FULL else 9)
     cut = before["half_pp"][:3] / after["half_pp"][:3]
     assert cut[1] >= 2.0
@@ -93,8 +93,8 @@ def test_compensation_halves_pitch_and_keeps_roll(compensation_pair):
 @pytest.mark.skipif(not FULL, reason="the sustained window needs the 30-orbit run (SCSIM_FULL=1)")
 def test_sustained_pitch_cut_is_2x_at_both_altitudes(compensation_pair):
     """Over orbits 6-30 too (with the paper's step and Eqs. 23-24: 2.14x and 2.33x, roll +19 % at
-    300 nmi); achieved FULLSUSTAINED."""
-    alt, _, _, (after, before) = compensation_pair
+    300 nmi); achieved 2.10x (0.95/1.05) and 2.89x (1.05/1.05)."""
+    _, _, _, (after, before) = compensation_pair
     cut = before["half_pp"][:3] / after["half_pp"][:3]
     assert cut[1] >= 2.0
     assert cut[2] >= 1.0
