@@ -23,10 +23,9 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
+from spacecraft_sim import contract
 from spacecraft_sim.agena.compensation import CompensationController
 from spacecraft_sim.agena.simulate import AgenaSensors
-
-from spacecraft_sim import contract
 
 from .common import DATA_QOS, SimNode, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
@@ -105,7 +104,8 @@ class AgenaControllerNode(SimNode):
                 return
             if self.ctl.estimate is not None and k == self.ctl.k_end:
                 est = self.ctl.estimate
-                parts = [f"{n} {'not observable' if v is None else f'{v:.4g}'}" for n, v in zip(est.names, est.values)]
+                parts = [f"{n} {'not observable' if v is None else f'{v:.4g}'}"
+                         for n, v in zip(est.names, est.values, strict=True)]
                 self.get_logger().info(f"identified at t = {t * 1e-9:.0f} s in {self.ctl.identification_wall:.1f} s: "
                                        + ", ".join(parts) + "; compensating moment (A m^2) "
                                        + ", ".join(f"{v:.3f}" for v in self.ctl.moment)

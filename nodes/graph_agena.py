@@ -7,9 +7,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from spacecraft_sim.scenario_agena import AgenaScenario
-
 from spacecraft_sim import contract
+from spacecraft_sim.scenario_agena import AgenaScenario
 
 from .graph import NodeSpec
 
@@ -64,7 +63,8 @@ def agena_graph(s: AgenaScenario, bag: str | None) -> list[NodeSpec]:
     if recording:
         specs.append(NodeSpec("recorder", "recorder", {
             "bag": str(bag),
-            "topics": [f"{t}:{ty}:{last}" + (":step" if step else "") for t, (ty, last, step) in recorded_topics(s).items()],
+            "topics": [f"{t}:{ty}:{last}" + (":step" if step else "")
+                       for t, (ty, last, step) in recorded_topics(s).items()],
             "end_ns": s.end_ns,
             "scenario_text": s.source_text,
             "chunk_size": s.recorder["chunk_size"],

@@ -23,10 +23,9 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState, TimeReference
 
+from spacecraft_sim import contract
 from spacecraft_sim.agena.simulate import AgenaStepper
 from spacecraft_sim.scenario import loads
-
-from spacecraft_sim import contract
 
 from .common import DATA_QOS, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
@@ -67,11 +66,13 @@ class AgenaPlantNode(PlantBase):
         self.wall_pub = self.create_publisher(TimeReference, contract.WALL_CLOCK, DATA_QOS)
         self.torques: dict[int, dict[str, np.ndarray]] = {}
         self.torque_subs = {
-            s: self.create_subscription(WrenchStamped, contract.torque(s), lambda m, s=s: self.on_torque(s, m), DATA_QOS)
+            s: self.create_subscription(WrenchStamped, contract.torque(s), lambda m, s=s: self.on_torque(s, m),
+                                        DATA_QOS)
             for s in self.sources
         }
         self.commands: dict[int, np.ndarray] = {}
-        self.command_sub = self.create_subscription(JointState, contract.GIMBAL_TORQUE_COMMAND, self.on_command, DATA_QOS)
+        self.command_sub = self.create_subscription(JointState, contract.GIMBAL_TORQUE_COMMAND, self.on_command,
+                                                    DATA_QOS)
 
     def physics(self) -> dict[str, Any]:
         return {}  # the rigid-body summary (spin axis, rpm) does not apply; agena-report reads the bag
@@ -132,7 +133,8 @@ class AgenaPlantNode(PlantBase):
         p = self.plant
         self.publish_clock()
         omega = p.x[4:7]
-        for pub, frame, q in ((self.state_pub, contract.ECI, p.eci_attitude()), (self.attitude_pub, contract.ORBIT_FRAME, p.x[0:4])):
+        for pub, frame, q in ((self.state_pub, contract.ECI, p.eci_attitude()),
+                              (self.attitude_pub, contract.ORBIT_FRAME, p.x[0:4])):
             msg = Odometry()
             set_stamp(msg.header.stamp, self.t_ns)
             msg.header.frame_id = frame

@@ -23,9 +23,8 @@ from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from spacecraft_sim.agena.simulate import AgenaSensors
-
 from spacecraft_sim import contract
+from spacecraft_sim.agena.simulate import AgenaSensors
 
 from .common import DATA_QOS, SimNode, quat_from_msg, set_stamp, set_vec, stamp_ns
 from .torque_agena import scenario_of

@@ -21,10 +21,9 @@ from geometry_msgs.msg import Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 
+from spacecraft_sim import contract
 from spacecraft_sim.agena.simulate import AgenaTorques
 from spacecraft_sim.scenario import load, loads
-
-from spacecraft_sim import contract
 
 from .common import DATA_QOS, SimNode, StampedInputs, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
 
@@ -57,7 +56,8 @@ class AgenaTorqueNode(SimNode):
         t_ns = stamp_ns(msg.clock if topic == contract.CLOCK else msg.header.stamp)
         self.inputs.add(topic, t_ns, msg)
         for t, msgs in self.inputs.complete():
-            q = quat_from_msg(msgs[contract.ORBIT_ATTITUDE].pose.pose.orientation) if contract.ORBIT_ATTITUDE in msgs else None
+            q = (quat_from_msg(msgs[contract.ORBIT_ATTITUDE].pose.pose.orientation)
+                 if contract.ORBIT_ATTITUDE in msgs else None)
             dipole = vec(msgs[contract.DIPOLE_COMMAND].vector) if contract.DIPOLE_COMMAND in msgs else None
             out = WrenchStamped()
             set_stamp(out.header.stamp, t)

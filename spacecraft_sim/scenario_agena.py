@@ -5,7 +5,8 @@ Read by :func:`spacecraft_sim.scenario.from_dict` when the top level says ``kind
 numbers are written in the paper's units (slug ft^2, ft lb s, ft lb/oersted, ft^3, nmi, 1e-5 ft lb)
 and converted **once** here (``spacecraft_sim.units``; ``oersted``/``Oe`` read as gauss, as
 :mod:`spacecraft_sim.agena.parameters` does).  One error per bad field, naming it
-(``spacecraft_sim.schema``: a typed tree, :class:`AgenaModel`).  See ``scenarios/agena_typical_300nmi.yaml`` for a commented example;
+(``spacecraft_sim.schema``: a typed tree, :class:`AgenaModel`).  See
+``scenarios/agena_typical_300nmi.yaml`` for a commented example;
 the graph: ``nodes/graph_agena.py``, the contract: ``msgs_doc/topics/agena.md``.
 """
 

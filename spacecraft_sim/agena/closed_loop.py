@@ -35,7 +35,8 @@ INITIAL_SCALES = np.array([math.radians(0.5), math.radians(0.5), math.radians(2.
 """Nominal perturbations (and scales) of the initial-state offsets roll, pitch, yaw (rad), rates (rad/s)."""
 
 
-def libration_measures(t: Array, values: Array, period: float, first_orbit: int = 3, last_orbit: int = 30) -> dict[str, Array]:
+def libration_measures(t: Array, values: Array, period: float, first_orbit: int = 3,
+                       last_orbit: int = 30) -> dict[str, Array]:
     """Half peak-to-peak and maximum |value| over orbits ``first_orbit``..``last_orbit`` (1-based,
     inclusive) of each column of ``values`` (N, c): ``{"half_pp": (c,), "max": (c,), "mean": (c,)}``."""
     sel = (t >= (first_orbit - 1) * period - 1e-6) & (t <= last_orbit * period + 1e-6)
@@ -146,7 +147,7 @@ def report_lines(run: CompensationRun) -> list[str]:
     amplitudes (deg) before and after, wall time and real-time factor."""
     est = run.estimate
     lines = [f"{run.craft.name}: identified from orbit 1"]
-    for name, value, std in zip(est.names, est.values, est.std):
+    for name, value, std in zip(est.names, est.values, est.std, strict=True):
         text = "not observable" if value is None else f"{value:10.4f} +- {std:.3g}"
         lines.append(f"  {name:4s} {text}")
     lines.append("  compensating moment (A m^2): " + ", ".join(f"{v:.3f}" for v in run.delta_m))

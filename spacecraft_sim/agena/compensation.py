@@ -3,10 +3,14 @@
 It commands, at every exchange step ``t_k``, the torque-generator commands (Eq. 13, held) and the
 compensating magnetic moment: zero until the end of the data orbit, then the moment of
 Eqs. (23)-(24) (``controller.criterion: least_squares``) or of the constrained criterion
-(``constrained``: pitch's predicted half peak-to-peak minimised, roll within +10 %, yaw not growing),
-applied over ``controller.ramp`` orbits as a raised cosine (0: a step) -- and predicted with the same
-ramp, so that the moment chosen is the best for what is applied.  With ``controller.type: compensation`` it keeps one orbit of horizon-sensor roll
-and pitch and gimbal pick-offs, from ``data_start`` orbits on (on the sample grid), and at the
+(``constrained``: pitch's predicted half peak-to-peak minimised, roll and yaw held within
+:data:`~.identification.ROLL_GROWTH` and :data:`~.identification.YAW_GROWTH` of their predicted values
+without compensation), applied over ``controller.ramp`` orbits as a raised cosine (0: a step) plus
+``controller.shaping`` raised-cosine pulses per axis over the next orbit (each within
+``controller.shaping_limit``; constrained criterion only) -- all predicted as applied, so that the
+moment chosen is the best for what is flown.  With ``controller.type: compensation`` it keeps one
+orbit of horizon-sensor roll and pitch and gimbal pick-offs, from ``data_start`` orbits on (on the
+sample grid), and at the
 last sample of that orbit identifies the residual magnetic and area moments
 (:func:`~.identification.identify`, Eqs. 20-22 iterated) and the compensating moment
 (:func:`~.identification.compensating_moments`) -- the same three library steps as

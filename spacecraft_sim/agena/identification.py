@@ -111,7 +111,8 @@ def initial_state_from_telemetry(plant: AgenaPlant, t: ArrayLike, roll: ArrayLik
     ang = plant.beta - sig
     d, tq = np.asarray(damping, dtype=float), np.asarray(tau, dtype=float)
     # Eq. (12): D s' + K s = tau - w_y h sin(phi) + side w_z h cos(phi)
-    wz = np.mean(plant.side * (d * sig_d + plant.spring * sig - tq + wy * plant.h * np.sin(ang)) / (plant.h * np.cos(ang)))
+    wz = np.mean(plant.side * (d * sig_d + plant.spring * sig - tq + wy * plant.h * np.sin(ang))
+                 / (plant.h * np.cos(ang)))
     x = plant.state_from_angles(float(t[0]), float(phi), float(theta), yaw0, sigma=sig)
     x[4:7] = [phi_d - nu_dot * yaw0, wy, wz]
     return x
@@ -204,7 +205,7 @@ class ModelRunner:
         angles = AgenaPlant.angles(self.x_start)
         nu_dot = self.plant.orbit_state(self.t_start)[1]
         for k in range(b):
-            off = dict(zip(self.initial, params[k, 6:]))
+            off = dict(zip(self.initial, params[k, 6:], strict=True))
             d_ang = np.array([off.get("roll0", 0.0), off.get("pitch0", 0.0), off.get("yaw0", 0.0)])
             x0[k, 0:4] = self.plant.state_from_angles(self.t_start, *(angles + d_ang))[0:4]
             x0[k, 4] += off.get("wx0", 0.0) - nu_dot * d_ang[2]  # w_x = roll' - nu' yaw

@@ -228,8 +228,8 @@ def table3_agena_b(tau_reading: str = "offset") -> Craft:
     sides = (+1, -1, +1, -1)
     orbit = OrbitSpec(a=_semi_major_from_rate("0.0011 rad/s"), e=0.0, inclination=float(to_si("75 deg", "rad")))
     if tau_reading == "offset":
-        taus = [t - orbit.mean_motion * h * math.sin(b) for t, b in zip(taus, betas)]
-    cmgs = tuple(CMG(h, b, d, s, tau=t) for b, d, s, t in zip(betas, dampings, sides, taus))
+        taus = [t - orbit.mean_motion * h * math.sin(b) for t, b in zip(taus, betas, strict=True)]
+    cmgs = tuple(CMG(h, b, d, s, tau=t) for b, d, s, t in zip(betas, dampings, sides, taus, strict=True))
     return Craft(
         name="table3_agena_b",
         inertia=_inertia(

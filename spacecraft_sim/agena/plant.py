@@ -237,7 +237,8 @@ class AgenaPlant:
         return (tau - self.spring * sigma - o_dot_wxh) / self.damping
 
     # --- the plant --------------------------------------------------------------------------------
-    def derivative(self, t: float, x: ArrayLike, torque_ext: TorqueInput = None, tau_cmd: ArrayLike | None = None) -> Array:
+    def derivative(self, t: float, x: ArrayLike, torque_ext: TorqueInput = None,
+                   tau_cmd: ArrayLike | None = None) -> Array:
         """``x'`` at ``t`` under the external torque (body, N m, without gravity gradient) and the
         torque-generator commands ``tau_cmd`` (N m, one per CMG; None: the nominal command).
 

@@ -235,7 +235,7 @@ def bands(r: Responses, v: Array, first: int = 3, last: int = 30, n_max: int = 4
     edges = [0.0, 0.5] + [k + 0.5 for k in range(1, n_max)] + [np.inf]
     names = ["drift"] + [str(k) for k in range(1, n_max)] + [f">={n_max}"]
     out = {}
-    for name, lo, hi in zip(names, edges[:-1], edges[1:]):
+    for name, lo, hi in zip(names, edges[:-1], edges[1:], strict=True):
         sel_f = (f >= lo) & (f < hi)
         out[name] = float(np.sqrt(2.0 * power[sel_f].sum()))
     return out

@@ -50,7 +50,8 @@ def _arrays(data: dict) -> dict[str, np.ndarray]:
     att, gim = data["/plant/orbit_attitude"], data["/plant/gimbals"]
     out = {
         "q": q(att), "q_eci": q(data["/plant/state"]),
-        "omega": np.array([[m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z] for _, m in att]),
+        "omega": np.array([[m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z]
+                           for _, m in att]),
         "sigma": np.array([m.position for _, m in gim]), "sigma_dot": np.array([m.velocity for _, m in gim]),
         "dipole": np.array([[m.vector.x, m.vector.y, m.vector.z] for _, m in data["/control/dipole"]]),
         "tau": np.array([m.effort for _, m in data["/control/gimbal_torque"]]),
@@ -140,15 +141,18 @@ def recorded_pair(tmp_path_factory):
 @pytest.mark.ros
 def test_recorded_compensation_cuts_pitch(recorded_pair, tmp_path):
     """agena-report of the recorded runs with and without compensation (500 nmi, orbits 3-6 from
-    the data orbit's start): the pitch half peak-to-peak is cut (achieved 1.36x; roll 1.10x, yaw
-    1.36x: both cut too; 30 orbits in the plain loop: tests/physics/test_agena_simulate.py), roll
-    grows by no more than 10 %, yaw does not grow.  The bag's numbers are the plain loop's to the bit."""
+    the data orbit's start): the pitch half peak-to-peak is cut by the paper's factor of two or more
+    (achieved 2.87x, the shipped constrained criterion with the shaped switch-on,
+    docs/agena_compensation.md), roll grows by no more than 10 % (0.950x: +5 %), yaw does not grow
+    (1.048x); 30 orbits in the plain loop: tests/physics/test_agena_simulate.py.  The bag's numbers
+    are the plain loop's to the bit."""
     after, before = report.read_agena_bag(recorded_pair["compensation"]), report.read_agena_bag(recorded_pair["none"])
     m_a, last = report.measures(after)
     m_b, _ = report.measures(before)
     assert last == 6
     cut = m_b["half_pp"][:3] / m_a["half_pp"][:3]
-    assert cut[1] > 1.25
+    print(f"\nrecorded 500 nmi, orbits 3-6: roll/pitch/yaw cut {cut[0]:.3f} {cut[1]:.3f} {cut[2]:.3f}")
+    assert cut[1] >= 2.0  # the paper's "factor of two or more" in pitch
     assert cut[0] >= 1 / 1.1 and cut[2] >= 1.0
     s = after.scenario
     ref_a = report.history_of_run(simulate_agena(s), s)
@@ -159,15 +163,6 @@ def test_recorded_compensation_cuts_pitch(recorded_pair, tmp_path):
     assert f"pitch    {math.degrees(m_b['half_pp'][1]):8.3f} {math.degrees(m_a['half_pp'][1]):8.3f}" in out.stdout
     assert "every mode damped" in out.stdout and "real-time factor" in out.stdout
     assert (tmp_path / "bag_compensation-librations.png").stat().st_size > 20_000
-
-
-@pytest.mark.ros
-@pytest.mark.xfail(reason="the paper's factor 2 in pitch is not reached (achieved 1.36x over orbits 3-6 here, "
-                          "within the switch-on transient; over 30 orbits in the plain loop see "
-                          "tests/physics/test_agena_simulate.py and docs/agena_compensation.md)", strict=False)
-def test_recorded_compensation_halves_pitch(recorded_pair):
-    after, before = report.read_agena_bag(recorded_pair["compensation"]), report.read_agena_bag(recorded_pair["none"])
-    assert report.measures(before)[0]["half_pp"][1] / report.measures(after)[0]["half_pp"][1] >= 2.0
 
 
 @pytest.mark.ros

@@ -40,7 +40,8 @@ def test_harris_priester_table_nodes_apex_and_antapex():
 
 def test_harris_priester_is_exponential_between_nodes():
     """Halfway between 500 and 520 km the density is the geometric mean of the nodes."""
-    assert harris_priester_density(510e3, -APEX, SUN) == pytest.approx(math.sqrt(3.916e-13 * 2.819e-13), rel=1e-12, abs=0)
+    assert harris_priester_density(510e3, -APEX, SUN) == pytest.approx(math.sqrt(3.916e-13 * 2.819e-13),
+                                                                       rel=1e-12, abs=0)
     h = np.linspace(100e3, 1000e3, 4001)
     rho = harris_priester_density(h, -APEX, SUN)
     assert np.all(np.diff(rho) < 0)

@@ -75,7 +75,7 @@ def test_fourier_series_with_its_own_ramp_coefficient():
 
 def test_gyro_parameters_from_exact_data(flight300):
     f = flight300
-    sigma_dot = np.array([f.plant.gimbal_rates(t, x) for t, x in zip(f.ts, f.xs)])
+    sigma_dot = np.array([f.plant.gimbal_rates(t, x) for t, x in zip(f.ts, f.xs, strict=True)])
     d, tau = gyro_parameters(f.xs[:, 7:], sigma_dot, f.xs[:, 5], f.plant.h, f.plant.beta)
     assert d == pytest.approx(f.plant.damping, rel=1e-3)  # achieved ~1e-14
     assert tau == pytest.approx(f.plant.tau_nominal, rel=1e-3)

@@ -92,7 +92,8 @@ def test_free_body_conserves_momentum_and_dissipates_by_damping():
     dissipated = aug[-1]
     assert np.linalg.norm(plant.total_momentum(x) - h0) <= 1e-12 * np.linalg.norm(h0)
     assert dissipated > 0.02 * abs(e0)  # the dampers did real work (5 % of E here)
-    assert plant.storage_function(x) + dissipated == pytest.approx(e0, rel=1e-11, abs=1e-11 * abs(e0))  # measured: 1.3e-12
+    # measured: 1.3e-12
+    assert plant.storage_function(x) + dissipated == pytest.approx(e0, rel=1e-11, abs=1e-11 * abs(e0))
 
 
 @pytest.mark.parametrize("craft", [table1_agena_a(), circular(table2_typical(300))], ids=["table1", "table2"])
