@@ -15,6 +15,7 @@ import csv
 import io
 import json
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -84,8 +85,12 @@ class ResultTable:
         """The table as a pandas DataFrame: the last row of each sample, sorted by sample."""
         import pandas as pd
 
-        df = pd.read_csv(self.csv, float_precision="round_trip", keep_default_na=True,
-                         dtype={"error": "string", "worker": "string", "status": "string"})
+        with warnings.catch_warnings():
+            # pandas 3 deprecates float_precision, but its default parser does not read our floats back
+            # to the bit (tests/physics/test_campaign_engine.py fails without it): kept until it does
+            warnings.filterwarnings("ignore", message=".*float_precision.*")
+            df = pd.read_csv(self.csv, float_precision="round_trip", keep_default_na=True,
+                             dtype={"error": "string", "worker": "string", "status": "string"})
         return df.drop_duplicates("sample", keep="last").sort_values("sample").reset_index(drop=True)
 
     def done(self) -> set[int]:
