@@ -239,8 +239,10 @@ def Items(lo: int, hi: int) -> Any:
 
 def _key(key: object) -> str:
     key = str(key)
-    if len(key) > 40 or not key.isprintable():
-        key = show(key)  # one line: control characters escaped, long keys shortened
+    if len(key) > 40 or not key.isprintable() or key.startswith("["):
+        # one line: control characters escaped, long keys shortened; a key that starts like a list
+        # index ("[0]") quoted, so that _join reads it as a key, not as an index below the path
+        key = show(key)
     return key
 
 

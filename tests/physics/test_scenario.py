@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from spacecraft_sim import quaternion as quat
@@ -135,6 +135,7 @@ paths = st.sampled_from(
 
 
 @given(paths, json_values)
+@example("recorder", {"[": None})  # a key that reads like a list index (found by hypothesis)
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_validator_never_crashes_on_generated_input(path, value):
     """Any value anywhere: either a valid scenario or a ScenarioError -- never another exception."""
