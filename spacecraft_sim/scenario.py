@@ -23,8 +23,9 @@ from typing import Any
 
 import yaml
 
+from . import scenario_model as sm
 from . import yamlsafe
-from .scenario_estimator import check_estimator
+from .scenario_estimator import Estimator, check_estimator
 from .scenario_limits import check_integrable
 from .scenario_model import ScenarioModel
 from .schema import ScenarioError, validate
@@ -60,21 +61,23 @@ class Scenario:
     step: float
     integration_substeps: int
     seed: int
-    orbit: dict[str, Any]
-    environment: dict[str, Any]
-    spacecraft: dict[str, Any]
-    torques: dict[str, dict[str, Any]]
-    sensors: dict[str, dict[str, Any]]
-    controller: dict[str, Any] | None
-    plant: dict[str, Any]
-    recorder: dict[str, Any]
+    orbit: sm.Orbit
+    environment: sm.Environment
+    spacecraft: sm.Spacecraft
+    torques: sm.Torques
+    """The torque sources given, in the order given: a mapping from names to typed sections."""
+    sensors: sm.Sensors
+    """The sensors given, in the order given: a mapping from names to typed sections."""
+    controller: sm.Controller | None
+    plant: sm.Plant
+    recorder: sm.Recorder
     source_text: str = ""
     path: str = ""
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
-    estimator: dict[str, Any] | None = None  # scenario_estimator.Estimator
+    estimator: Estimator | None = None
     model: ScenarioModel | None = field(default=None, repr=False, compare=False)
-    """The validated typed tree (:class:`~spacecraft_sim.scenario_model.ScenarioModel`); the mappings
-    above are its sections as plain SI mappings."""
+    """The validated typed tree (:class:`~spacecraft_sim.scenario_model.ScenarioModel`); the sections
+    above are its sections."""
 
     @property
     def step_ns(self) -> int:
@@ -96,7 +99,7 @@ class Scenario:
     @property
     def record_every(self) -> int:
         """Integration steps between recorded samples (``recorder.record_step``; windowed exchange)."""
-        rec = self.recorder.get("record_step")
+        rec = self.recorder.record_step
         return 1 if rec is None else max(1, round(rec * 1e9 / self.integration_step_ns))
 
     def with_overrides(self, **changes: Any) -> Scenario:
@@ -172,15 +175,15 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenari
         step=step,
         integration_substeps=substeps,
         seed=d["seed"],
-        orbit=d["orbit"],
-        environment=d["environment"],
-        spacecraft=d["spacecraft"],
-        torques=d["torques"],
-        sensors=d["sensors"],
-        controller=d["controller"],
-        plant=d["plant"],
-        recorder=d["recorder"],
-        estimator=d["estimator"],
+        orbit=model.orbit,
+        environment=model.environment,
+        spacecraft=model.spacecraft,
+        torques=model.torques,
+        sensors=model.sensors,
+        controller=model.controller,
+        plant=model.plant,
+        recorder=model.recorder,
+        estimator=model.estimator,
         source_text=source_text,
         path=path,
         raw=dict(data) if isinstance(data, dict) else {},

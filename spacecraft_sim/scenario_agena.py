@@ -13,7 +13,7 @@ the graph: ``nodes/graph_agena.py``, the contract: ``msgs_doc/topics/agena.md``.
 import math
 import re
 from dataclasses import dataclass, field
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 import yaml
@@ -21,6 +21,7 @@ from pydantic import Field
 
 from .agena.parameters import CMG, Craft, OrbitSpec, SolarSeries
 from .constants import MU_EARTH, R_EARTH
+from .scenario_model import Sensors, Torques
 from .schema import CHOICE, FLAG, TEXT, Arr, Int, Items, Q, ScenarioError, Section, validate
 
 SOURCES = ("aerodynamic", "solar_series", "residual_magnetic")
@@ -155,11 +156,14 @@ class AgenaController(Section):
 class AgenaPlantSpec(Section):
     torque_hold: Annotated[Literal["linear", "zoh"], CHOICE] = "linear"
     input_timeout: Annotated[float, Q("s", lo=0.0, lo_open=True)] = 120.0
+    exchange: ClassVar[str] = "held"  # what the runner reads of every plant: one exchange per step
 
 
 class AgenaRecorder(Section):
     enabled: Flag = True
     chunk_size: Annotated[int, Int(4096, 1 << 30)] = 262144
+    windows: ClassVar[str] = "all"  # what the runner reads of every recorder: every message is in the bag
+    record_step: ClassVar[None] = None
 
 
 class AgenaModel(Section):
@@ -198,19 +202,20 @@ class AgenaScenario:
     step: float
     duration: float
     seed: int
-    environment: dict[str, Any]
+    environment: AgenaEnvironment
     sources: tuple[str, ...]
-    initial: dict[str, Any]
-    agena_sensors: dict[str, dict[str, Any]]
-    controller: dict[str, Any]
-    plant: dict[str, Any]
-    recorder: dict[str, Any]
+    initial: AgenaInitial
+    agena_sensors: dict[str, AgenaSensor]
+    """The sensors that run (horizon, gimbals, and sun_yaw if given), typed."""
+    controller: AgenaController
+    plant: AgenaPlantSpec
+    recorder: AgenaRecorder
     source_text: str = ""
     path: str = ""
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
     kind: str = "agena"
-    torques: dict[str, Any] = field(default_factory=dict)  # none of the rigid-body graph's sources
-    sensors: dict[str, Any] = field(default_factory=dict)  # none of the rigid-body graph's sensors
+    torques: Torques = field(default_factory=Torques)  # none of the rigid-body graph's sources
+    sensors: Sensors = field(default_factory=Sensors)  # none of the rigid-body graph's sensors
     integration_step_ns: int = 0
     record_every: int = 1
     model: AgenaModel | None = field(default=None, repr=False, compare=False)  # the validated typed tree
@@ -233,7 +238,7 @@ class AgenaScenario:
 
     def sample_every(self, sensor: str) -> int:
         """Exchange steps between two samples of ``sensor``."""
-        return round(self.agena_sensors[sensor]["interval"] / self.step)
+        return round(self.agena_sensors[sensor].interval / self.step)
 
     def with_overrides(self, **changes: Any) -> "AgenaScenario":
         raw = dict(self.raw)
@@ -313,8 +318,8 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> AgenaSc
                                 f"does ({need:g} s)")
     return AgenaScenario(
         name=d["name"], description=d["description"], craft=craft, step=step, duration=duration, seed=d["seed"],
-        environment=d["environment"], sources=tuple(s for s in SOURCES if d["torques"][s]), initial=d["initial"],
-        agena_sensors=sensors, controller=ctl, plant={**d["plant"], "exchange": "held"},
-        recorder={**d["recorder"], "windows": "all", "record_step": None},
+        environment=model.environment, sources=tuple(s for s in SOURCES if d["torques"][s]),
+        initial=model.initial, agena_sensors={k: getattr(model.sensors, k) for k in SENSORS if getattr(model.sensors, k) is not None},
+        controller=model.controller, plant=model.plant, recorder=model.recorder,
         source_text=source_text, path=path, raw=dict(data) if isinstance(data, dict) else {}, model=model,
     )

@@ -10,13 +10,14 @@ the recorder.
 
 import math
 from dataclasses import dataclass, field
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import yaml
 from pydantic import Field
 
 from . import tether as te
 from .constants import MU_EARTH, R_EARTH
+from .scenario_model import Sensors, Torques
 from .schema import CHOICE, FLAG, TEXT, Int, Q, ScenarioError, Section, validate
 
 Angle = Annotated[float, Q("angle", lo=-2 * math.pi, hi=2 * math.pi, display="deg")]
@@ -60,11 +61,14 @@ class TetherPlant(Section):
     # plant.torque_hold: linear); zoh: held constant
     tension_hold: Annotated[Literal["linear", "zoh"], CHOICE] = "linear"
     input_timeout: Annotated[float, Q("s", lo=0.0, lo_open=True)] = 20.0
+    exchange: ClassVar[str] = "held"  # what the runner reads of every plant: one exchange per step
 
 
 class TetherRecorder(Section):
     enabled: Annotated[bool, FLAG] = True
     chunk_size: Annotated[int, Int(4096, 1 << 30)] = 262144
+    windows: ClassVar[str] = "all"  # what the runner reads of every recorder: every message is in the bag
+    record_step: ClassVar[None] = None
 
 
 class TetherModel(Section):
@@ -95,18 +99,18 @@ class TetherScenario:
     duration: float
     step: float
     integration_substeps: int
-    station: dict[str, Any]
-    subsatellite: dict[str, Any]
-    tether: dict[str, Any]
-    controller: dict[str, Any]
-    plant: dict[str, Any]
-    recorder: dict[str, Any]
+    station: Station
+    subsatellite: Subsatellite
+    tether: TetherSpec
+    controller: TetherController
+    plant: "TetherPlant"
+    recorder: "TetherRecorder"
     source_text: str = ""
     path: str = ""
     raw: dict[str, Any] = field(default_factory=dict, repr=False)
     kind: str = "tether"
-    torques: dict[str, Any] = field(default_factory=dict)
-    sensors: dict[str, Any] = field(default_factory=dict)
+    torques: Torques = field(default_factory=Torques)  # none of the rigid-body graph's sources
+    sensors: Sensors = field(default_factory=Sensors)  # none of the rigid-body graph's sensors
     model: TetherModel | None = field(default=None, repr=False, compare=False)  # the validated typed tree
 
     @property
@@ -128,20 +132,20 @@ class TetherScenario:
     @property
     def orbit_radius(self) -> float:
         """``r1``, m."""
-        return R_EARTH + self.station["altitude"]
+        return R_EARTH + self.station.altitude
 
     @property
     def orbit_rate(self) -> float:
         """``phi1_dot = (mu / r1^3)^(1/2)``, rad/s."""
-        return math.sqrt(self.station["gravitational_parameter"] / self.orbit_radius**3)
+        return math.sqrt(self.station.gravitational_parameter / self.orbit_radius**3)
 
     @property
     def reduced_mass(self) -> float:
-        return te.reduced_mass(self.station["mass"], self.subsatellite["mass"])
+        return te.reduced_mass(self.station.mass, self.subsatellite.mass)
 
     @property
     def max_length(self) -> float:
-        return self.tether["max_length"]
+        return self.tether.max_length
 
     @property
     def lambda_max(self) -> float:
@@ -151,10 +155,10 @@ class TetherScenario:
     def initial_rates(self) -> tuple[float, float]:
         """``(l_dot, theta_dot)`` at the start, m/s and rad/s."""
         t = self.tether
-        l_dot = t["initial_length_rate"]
+        l_dot = t.initial_length_rate
         if l_dot is None:
-            l_dot = float(te.k_sigma(t["initial_angle"])) * self.orbit_rate * t["initial_length"]
-        return l_dot, t["initial_angle_rate"]
+            l_dot = float(te.k_sigma(t.initial_angle)) * self.orbit_rate * t.initial_length
+        return l_dot, t.initial_angle_rate
 
     def with_overrides(self, **changes: Any) -> "TetherScenario":
         """A copy with top-level raw fields replaced (re-validated), as ``Scenario.with_overrides``."""
@@ -184,8 +188,7 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> TetherS
                             "Eqs. (7)-(10) are first order in l / r1")
     return TetherScenario(
         name=d["name"], description=d["description"], duration=d["duration"], step=d["step"],
-        integration_substeps=max(1, round(sub)), station=d["station"], subsatellite=d["subsatellite"],
-        tether=t, controller=d["controller"], plant={**d["plant"], "exchange": "held"},
-        recorder={**d["recorder"], "windows": "all", "record_step": None},
+        integration_substeps=max(1, round(sub)), station=model.station, subsatellite=model.subsatellite,
+        tether=model.tether, controller=model.controller, plant=model.plant, recorder=model.recorder,
         source_text=source_text, path=path, raw=dict(data) if isinstance(data, dict) else {}, model=model,
     )

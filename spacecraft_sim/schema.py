@@ -291,6 +291,54 @@ class Section(BaseModel):
 
     _order: tuple[str, ...] = PrivateAttr(default=())
 
+    def __eq__(self, other: object) -> bool:
+        """Equal: the same section type with equal fields (arrays compared element-wise)."""
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(_same(getattr(self, k), getattr(other, k)) for k in type(self).model_fields)
+
+    __hash__ = None  # type: ignore[assignment]  # arrays inside
+
+    # --- a named section reads as a mapping from the names given to their typed sections ---------
+    def given(self) -> dict[str, Section]:
+        """A named section's entries, the names given in the order given (torque sources, sensors)."""
+        if not self.named:  # TRANSITIONAL (mapping reads of a section with fields)
+            _compat_use(self, "mapping")
+            return {k: getattr(self, k) for k in type(self).model_fields}
+        keys = [*self._order, *(k for k in type(self).model_fields if k not in self._order)]
+        return {k: getattr(self, k) for k in keys if getattr(self, k) is not None}
+
+    def __contains__(self, name: object) -> bool:
+        return isinstance(name, str) and name in self.given()
+
+    def __iter__(self) -> Any:  # a named section: its names (pydantic's (field, value) pairs otherwise)
+        if self.named:
+            return iter(self.given())
+        return super().__iter__()
+
+    def __len__(self) -> int:
+        return len(self.given())
+
+    def names(self) -> list[str]:
+        return list(self.given())
+
+    def items(self) -> Any:
+        return self.given().items()
+
+    def __getitem__(self, name: str) -> Any:
+        if self.named:
+            try:
+                return self.given()[name]
+            except KeyError:
+                raise KeyError(f"{name!r} is not given (given: {', '.join(self.given()) or 'none'})") from None
+        return _compat_item(self, name)
+
+    def get(self, name: str, default: Any = None) -> Any:
+        if self.named:
+            return self.given().get(name, default)
+        _compat_use(self, f"get({name!r})")
+        return getattr(self, name) if name in type(self).model_fields else default
+
     def to_plain(self) -> dict[str, Any]:
         """The section as the mapping downstream code reads (SI; a named section: the names given,
         in the order given)."""
@@ -298,6 +346,29 @@ class Section(BaseModel):
             keys = [*self._order, *(k for k in type(self).model_fields if k not in self._order)]
             return {k: as_plain(getattr(self, k)) for k in keys if getattr(self, k) is not None}
         return {key: as_plain(getattr(self, key)) for key in type(self).model_fields}
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and np.array_equal(a, b)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return bool(a == b)
+
+
+def _compat_use(section: Section, how: str) -> None:
+    import os
+
+    if os.environ.get("SPACECRAFT_SIM_STRICT_SECTIONS"):
+        raise TypeError(f"TRANSITIONAL mapping read {how} of {type(section).__name__}: read the attribute")
+
+
+def _compat_item(section: Section, key: str) -> Any:
+    """TRANSITIONAL: ``section["field"]`` on a section with fields (the readers move to attributes)."""
+    _compat_use(section, f"[{key!r}]")
+    if key not in type(section).model_fields:
+        raise KeyError(key)
+    return getattr(section, key)
 
 
 def as_plain(value: Any) -> Any:

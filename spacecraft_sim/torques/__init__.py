@@ -284,11 +284,12 @@ def source_params(name: str, scenario: Any) -> dict[str, Any]:
     if name in ("solar_pressure", "aerodynamic"):
         import json
 
-        surfaces = scenario.spacecraft["surfaces"] or {"builtin": "arrs"}
+        spec = scenario.spacecraft.surfaces
+        surfaces = spec.to_plain() if spec is not None else {"builtin": "arrs"}
         if not out.pop("windmill", True):  # the built-in ARRS without its panel twist (seed 000's disk)
             surfaces = {k: v for k, v in surfaces.items() if k != "panel_cant"}
         out["surfaces_json"] = json.dumps(surfaces)
     if name == "gravity_gradient":
-        out["gravitational_parameter"] = float(scenario.orbit["gravitational_parameter"])
-        out["inertia"] = [float(x) for x in scenario.spacecraft["inertia"].ravel()]
+        out["gravitational_parameter"] = float(scenario.orbit.gravitational_parameter)
+        out["inertia"] = [float(x) for x in scenario.spacecraft.inertia.ravel()]
     return out
