@@ -319,7 +319,8 @@ def from_dict(data: object, *, source_text: str = "", path: str = "") -> AgenaSc
     return AgenaScenario(
         name=d["name"], description=d["description"], craft=craft, step=step, duration=duration, seed=d["seed"],
         environment=model.environment, sources=tuple(s for s in SOURCES if d["torques"][s]),
-        initial=model.initial, agena_sensors={k: getattr(model.sensors, k) for k in SENSORS if getattr(model.sensors, k) is not None},
+        initial=model.initial,
+        agena_sensors={k: getattr(model.sensors, k) for k in SENSORS if getattr(model.sensors, k) is not None},
         controller=model.controller, plant=model.plant, recorder=model.recorder,
         source_text=source_text, path=path, raw=dict(data) if isinstance(data, dict) else {}, model=model,
     )
