@@ -28,6 +28,7 @@ from . import yamlsafe
 from .scenario_estimator import Estimator, check_estimator
 from .scenario_limits import check_integrable
 from .scenario_model import ScenarioModel
+from .scenario_run import RunSteps
 from .schema import ScenarioError, validate
 from .units import show
 
@@ -51,7 +52,7 @@ def _check_top(d: dict[str, Any]) -> None:
 
 
 @dataclass(frozen=True)
-class Scenario:
+class Scenario(RunSteps):
     """A validated scenario, SI throughout."""
 
     name: str
@@ -80,19 +81,6 @@ class Scenario:
     above are its sections."""
 
     @property
-    def step_ns(self) -> int:
-        return round(self.step * 1e9)
-
-    @property
-    def steps(self) -> int:
-        """Number of exchange steps (intervals) in the run."""
-        return int(math.floor(self.duration * 1e9 / self.step_ns + 1e-9))
-
-    @property
-    def end_ns(self) -> int:
-        return self.steps * self.step_ns
-
-    @property
     def integration_step_ns(self) -> int:
         return self.step_ns // self.integration_substeps
 
@@ -102,13 +90,9 @@ class Scenario:
         rec = self.recorder.record_step
         return 1 if rec is None else max(1, round(rec * 1e9 / self.integration_step_ns))
 
-    def with_overrides(self, **changes: Any) -> Scenario:
-        """A copy with top-level raw fields replaced (re-validated), e.g. ``duration="60 s"``."""
-        raw = dict(self.raw)
-        raw.update(changes)
-        # The text kept (and stored in bags) is what actually runs: the overrides are in it.
-        text = yaml.safe_dump(raw, sort_keys=False) if changes else self.source_text
-        return from_dict(raw, source_text=text, path=self.path)
+    @classmethod
+    def reload(cls, raw: dict[str, Any], *, source_text: str, path: str) -> Scenario:
+        return from_dict(raw, source_text=source_text, path=path)
 
 
 def from_dict(data: object, *, source_text: str = "", path: str = "") -> Scenario:

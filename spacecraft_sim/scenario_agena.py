@@ -16,12 +16,12 @@ from dataclasses import dataclass, field
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-import yaml
 from pydantic import Field
 
 from .agena.parameters import CMG, Craft, OrbitSpec, SolarSeries
 from .constants import MU_EARTH, R_EARTH
 from .scenario_model import Sensors, Torques
+from .scenario_run import RunSteps
 from .schema import CHOICE, FLAG, TEXT, Arr, Int, Items, Q, ScenarioError, Section, validate
 
 SOURCES = ("aerodynamic", "solar_series", "residual_magnetic")
@@ -192,7 +192,7 @@ class AgenaModel(Section):
 
 
 @dataclass(frozen=True)
-class AgenaScenario:
+class AgenaScenario(RunSteps):
     """A validated Agena scenario, SI; the attributes the runner and the CLI read (``step_ns``,
     ``steps``, ``end_ns``, ``plant``, ``recorder``, ``controller``, ...) as for a Scenario."""
 
@@ -221,18 +221,6 @@ class AgenaScenario:
     model: AgenaModel | None = field(default=None, repr=False, compare=False)  # the validated typed tree
 
     @property
-    def step_ns(self) -> int:
-        return round(self.step * 1e9)
-
-    @property
-    def steps(self) -> int:
-        return math.floor(self.duration * 1e9 / self.step_ns + 1e-9)
-
-    @property
-    def end_ns(self) -> int:
-        return self.steps * self.step_ns
-
-    @property
     def period(self) -> float:
         return self.craft.orbit.period
 
@@ -240,11 +228,9 @@ class AgenaScenario:
         """Exchange steps between two samples of ``sensor``."""
         return round(self.agena_sensors[sensor].interval / self.step)
 
-    def with_overrides(self, **changes: Any) -> "AgenaScenario":
-        raw = dict(self.raw)
-        raw.update(changes)
-        text = yaml.safe_dump(raw, sort_keys=False) if changes else self.source_text
-        return from_dict(raw, source_text=text, path=self.path)
+    @classmethod
+    def reload(cls, raw: dict[str, Any], *, source_text: str, path: str) -> "AgenaScenario":
+        return from_dict(raw, source_text=source_text, path=path)
 
 
 def _craft(d: dict[str, Any]) -> Craft:

@@ -12,12 +12,12 @@ import math
 from dataclasses import dataclass, field
 from typing import Annotated, Any, ClassVar, Literal
 
-import yaml
 from pydantic import Field
 
 from . import tether as te
 from .constants import MU_EARTH, R_EARTH
 from .scenario_model import Sensors, Torques
+from .scenario_run import RunSteps
 from .schema import CHOICE, FLAG, TEXT, Int, Q, ScenarioError, Section, validate
 
 Angle = Annotated[float, Q("angle", lo=-2 * math.pi, hi=2 * math.pi, display="deg")]
@@ -89,7 +89,7 @@ class TetherModel(Section):
 
 
 @dataclass(frozen=True)
-class TetherScenario:
+class TetherScenario(RunSteps):
     """A validated tether scenario, SI throughout; the attributes the runner and the CLI read
     (``step_ns``, ``steps``, ``end_ns``, ``plant``, ``recorder``, ``controller``, ...) as for a
     :class:`~spacecraft_sim.scenario.Scenario`."""
@@ -112,18 +112,6 @@ class TetherScenario:
     torques: Torques = field(default_factory=Torques)  # none of the rigid-body graph's sources
     sensors: Sensors = field(default_factory=Sensors)  # none of the rigid-body graph's sensors
     model: TetherModel | None = field(default=None, repr=False, compare=False)  # the validated typed tree
-
-    @property
-    def step_ns(self) -> int:
-        return round(self.step * 1e9)
-
-    @property
-    def steps(self) -> int:
-        return int(math.floor(self.duration * 1e9 / self.step_ns + 1e-9))
-
-    @property
-    def end_ns(self) -> int:
-        return self.steps * self.step_ns
 
     @property
     def integration_step_ns(self) -> int:
@@ -160,12 +148,9 @@ class TetherScenario:
             l_dot = float(te.k_sigma(t.initial_angle)) * self.orbit_rate * t.initial_length
         return l_dot, t.initial_angle_rate
 
-    def with_overrides(self, **changes: Any) -> "TetherScenario":
-        """A copy with top-level raw fields replaced (re-validated), as ``Scenario.with_overrides``."""
-        raw = dict(self.raw)
-        raw.update(changes)
-        text = yaml.safe_dump(raw, sort_keys=False) if changes else self.source_text
-        return from_dict(raw, source_text=text, path=self.path)
+    @classmethod
+    def reload(cls, raw: dict[str, Any], *, source_text: str, path: str) -> "TetherScenario":
+        return from_dict(raw, source_text=source_text, path=path)
 
 
 def from_dict(data: object, *, source_text: str = "", path: str = "") -> TetherScenario:
