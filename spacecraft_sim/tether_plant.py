@@ -41,7 +41,7 @@ class TensionLaw:
 
     @classmethod
     def from_scenario(cls, s: TetherScenario) -> TensionLaw:
-        return cls(te.AngleHold(s.lambda_max, s.controller["angle"]), s.max_length, s.reduced_mass, s.orbit_rate)
+        return cls(te.AngleHold(s.lambda_max, s.controller.angle), s.max_length, s.reduced_mass, s.orbit_rate)
 
     def tension(self, length: float) -> float:
         x = np.array([length / self.max_length, self.hold.theta_set, 0.0, 0.0])
@@ -60,12 +60,12 @@ class TetherPlant:
         self.lambda_max, self.max_length = s.lambda_max, s.max_length
         self.rate, self.reduced_mass = s.orbit_rate, s.reduced_mass
         self.step_ns, self.substeps = s.step_ns, s.integration_substeps
-        self.hold = s.plant["tension_hold"]
+        self.hold = s.plant.tension_hold
         if self.hold not in HOLDS:
             raise ValueError(f"tension_hold must be one of {HOLDS}, got {self.hold!r}")
         l_dot, theta_dot = s.initial_rates()
         t = s.tether
-        self.x = np.array([t["initial_length"] / self.max_length, t["initial_angle"],
+        self.x = np.array([t.initial_length / self.max_length, t.initial_angle,
                            l_dot / (self.max_length * self.rate), theta_dot / self.rate])
         self.k = 0
         self.previous: float | None = None
@@ -134,7 +134,7 @@ class TetherTrajectory:
 
 def simulate_tether(scenario: TetherScenario) -> TetherTrajectory:
     """The tether graph in one loop (built-in controller only): the bag's values, to the bit."""
-    if scenario.controller["type"] != "angle_hold":
+    if scenario.controller.type != "angle_hold":
         raise ValueError("the plain loop runs the built-in controller only (angle_hold), not 'external'")
     plant = TetherPlant(scenario)
     law = TensionLaw.from_scenario(scenario)

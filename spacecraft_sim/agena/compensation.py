@@ -43,24 +43,24 @@ PERTURBATIONS = np.array([5.0, 5.0, 5.0, 20.0, 20.0, 20.0])
 class CompensationController:
     def __init__(self, s: AgenaScenario):
         self.s = s
-        self.kind = s.controller["type"]
+        self.kind = s.controller.type
         self.plant = AgenaPlant(s.craft)
         self.tau = self.plant.tau_nominal.copy()
         self.dipole = np.zeros(3)
         self.moment = np.zeros(3)  # the compensating moment chosen (A m^2): the dipole once the ramp is over
         self.theta = np.zeros(3)  # the switch-on's parameters (moment, shaping pulses)
         self.switch_on = SwitchOn(math.inf)
-        self.ramp = float(s.controller.get("ramp", 0.0)) * s.period  # s
-        self.pulses = int(s.controller.get("shaping", 0))
+        self.ramp = s.controller.ramp * s.period  # s
+        self.pulses = s.controller.shaping
         self.estimate: Estimate | None = None
         self.identification_wall = 0.0
         self.k_start = self.k_end = -1
         if self.kind == "compensation":
             every = s.sample_every("horizon")
-            interval = s.agena_sensors["horizon"]["interval"]
+            interval = s.agena_sensors["horizon"].interval
             self.per_orbit = math.ceil(s.period / interval)
             self.every = every
-            self.k_start = round(s.controller["data_start"] * s.period / interval) * every
+            self.k_start = round(s.controller.data_start * s.period / interval) * every
             self.k_end = self.k_start + self.per_orbit * every
         self.x_start: Array | None = None
         self.data: dict[int, dict[str, Array]] = {}
@@ -110,27 +110,27 @@ class CompensationController:
         t = np.array(steps, dtype=float) * h
         rows = [self.data[j] for j in steps]
         channels = np.array([np.concatenate([r["horizon"], r["gimbals"]]) for r in rows])
-        model_step = c["model_step"]
-        interval = s.agena_sensors["horizon"]["interval"]
-        t_end = t[-1] + interval * (c["horizon_orbits"] * self.per_orbit + 2)
-        env = OrbitEnvironment.build(self.plant, t_end, 0.5 * model_step, field=s.environment["magnetic_field"],
-                                     bulge_exponent=s.environment["bulge_exponent"])
+        model_step = c.model_step
+        interval = s.agena_sensors["horizon"].interval
+        t_end = t[-1] + interval * (c.horizon_orbits * self.per_orbit + 2)
+        env = OrbitEnvironment.build(self.plant, t_end, 0.5 * model_step, field=s.environment.magnetic_field,
+                                     bulge_exponent=s.environment.bulge_exponent)
         assert self.x_start is not None
         runner = ModelRunner(s.craft, env, self.x_start, t, step=model_step, t_start=float(t[0]))
         p0 = np.concatenate([np.zeros(3), s.craft.area_moment])
-        noise = max(s.agena_sensors["horizon"]["noise_std"], s.agena_sensors["gimbals"]["noise_std"])
+        noise = max(s.agena_sensors["horizon"].noise_std, s.agena_sensors["gimbals"].noise_std)
         est = identify(runner, channels, p0, PERTURBATIONS, noise_std=noise)
         p_hat = est.p_full
         _, x_end = runner.run(p_hat[None, :])
-        t_pred = t[-1] + interval * np.arange(c["horizon_orbits"] * self.per_orbit + 1)
+        t_pred = t[-1] + interval * np.arange(c.horizon_orbits * self.per_orbit + 1)
         t_on = float(t[-1])
         self.switch_on = SwitchOn(t_on, self.ramp, self.pulses, s.period)
         shaped = self.ramp > 0 or self.pulses > 0
         predictor = ModelRunner(s.craft, env, x_end[0], t_pred, step=model_step, t_start=t_on,
                                 switch_on=self.switch_on if shaped else None)
-        theta, _ = compensating_moments(predictor, p_hat[:6], per_orbit=self.per_orbit, weights=c["weights"],
-                                        criterion=c.get("criterion", "least_squares"),
-                                        pulse_limit=float(c.get("shaping_limit", 5.0)))
+        theta, _ = compensating_moments(predictor, p_hat[:6], per_orbit=self.per_orbit, weights=c.weights,
+                                        criterion=c.criterion,
+                                        pulse_limit=c.shaping_limit)
         self.theta = np.zeros(self.switch_on.size)
         self.theta[:len(theta)] = theta
         self.moment = self.theta[0:3].copy()

@@ -45,7 +45,7 @@ def initial_state(s: AgenaScenario, plant: AgenaPlant) -> Array:
     """The state at ``t = 0``: the scenario's 3-2-1 angles from the orbit frame, its rate relative
     to the orbit frame, gimbals at null."""
     i = s.initial
-    return plant.state_from_angles(0.0, i["roll"], i["pitch"], i["yaw"], omega_rel=i["rate"])
+    return plant.state_from_angles(0.0, i.roll, i.pitch, i.yaw, omega_rel=i.rate)
 
 
 class AgenaStepper:
@@ -54,7 +54,7 @@ class AgenaStepper:
     def __init__(self, s: AgenaScenario):
         self.plant = AgenaPlant(s.craft)
         self.step_ns, self.h = s.step_ns, s.step_ns * 1e-9
-        self.hold = s.plant["torque_hold"]
+        self.hold = s.plant.torque_hold
         self.sources = tuple(sorted(s.sources))
         self.x = initial_state(s, self.plant)
         self.k = 0
@@ -110,8 +110,8 @@ class AgenaTorques:
         if source in ("aerodynamic", "residual_magnetic"):
             plant = AgenaPlant(s.craft)
             self.env = OrbitEnvironment.build(plant, s.end_ns * 1e-9 + s.step, s.step,
-                                              field=s.environment["magnetic_field"],
-                                              bulge_exponent=s.environment["bulge_exponent"])
+                                              field=s.environment.magnetic_field,
+                                              bulge_exponent=s.environment.bulge_exponent)
 
     def torque(self, t_ns: int, q: Array, dipole: Array | None = None) -> Array:
         """Body torque (N m) at ``t_ns`` for the attitude ``q`` (body -> orbit); ``dipole``: the
@@ -133,7 +133,7 @@ class AgenaSensors:
     def __init__(self, s: AgenaScenario):
         self.seed = s.seed
         self.every = {name: s.sample_every(name) for name in s.agena_sensors}
-        self.noise = {name: cfg["noise_std"] for name, cfg in s.agena_sensors.items()}
+        self.noise = {name: cfg.noise_std for name, cfg in s.agena_sensors.items()}
 
     def due(self, name: str, k: int) -> bool:
         return name in self.every and k % self.every[name] == 0
@@ -180,7 +180,7 @@ def simulate_agena(s: AgenaScenario, *, every: int = 1) -> AgenaRun:
     values to the bit.  ``every``: keep every ``every``-th exchange time (the last always)."""
     from .compensation import CompensationController
 
-    if s.controller["type"] == "external":
+    if s.controller.type == "external":
         raise ValueError("the plain loop runs the built-in controllers only (compensation, none), not 'external'")
     wall0 = time.perf_counter()
     stepper = AgenaStepper(s)

@@ -43,7 +43,7 @@ class AgenaHistory:
     @property
     def data_start(self) -> float:
         """s: the start of the data orbit (orbit 1 of the measures)."""
-        return float(self.scenario.controller["data_start"]) * self.scenario.period
+        return self.scenario.controller.data_start * self.scenario.period
 
     @property
     def wall_time(self) -> float:
@@ -131,7 +131,7 @@ def eigenvalue_lines(scenario: Any) -> list[str]:
 def report_text(after: AgenaHistory, before: AgenaHistory | None = None) -> str:
     s = after.scenario
     m_after, last = measures(after)
-    lines = [(f"{s.name}: controller {s.controller['type']}, {len(s.craft.cmgs)} CMGs, step {s.step:g} s, "
+    lines = [(f"{s.name}: controller {s.controller.type}, {len(s.craft.cmgs)} CMGs, step {s.step:g} s, "
               f"{(after.t[-1] - after.t[0]) / s.period:.2f} orbits")]
     d = after.dipole[-1]
     if np.any(d != 0.0):

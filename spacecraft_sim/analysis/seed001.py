@@ -134,13 +134,13 @@ def magnet_report_from_bag(path: str | Path) -> tuple[MagnetReport, Any]:
 
     run = load_run(path)
     s = loads(run.scenario_text)
-    mis = s.spacecraft.get("initial_misalignment")
+    mis = s.spacecraft.initial_misalignment
     if mis is None or "residual_magnetic" not in s.torques or run.b_eci is None:
         raise ValueError(f"{path}: not an electromagnet run (spacecraft.initial_misalignment, "
                          "torques.residual_magnetic and /env/magnetic_field)")
     x = np.hstack((run.q, run.omega))
-    moment = float(s.torques["residual_magnetic"]["moment"][1])
-    return magnet_report(run.t, x, run.b_eci, moment, s.spacecraft["inertia"], math.asin(mis["sine"])), s
+    moment = float(s.torques["residual_magnetic"].moment[1])
+    return magnet_report(run.t, x, run.b_eci, moment, s.spacecraft.inertia, math.asin(mis.sine)), s
 
 
 # --- the tether ---------------------------------------------------------------------------------
@@ -179,7 +179,7 @@ def tether_report(t: Array, length: Array, angle: Array, length_rate: Array, ten
     phi = n * t
     sigma = np.asarray(length, float) / l_max
     theta = np.asarray(angle, float)
-    theta_set = float(s.controller["angle"])
+    theta_set = s.controller.angle
     k_s, k_t = float(te.k_sigma(theta_set)), float(te.k_tau(theta_set))
     law = te.length_law(phi, sigma[0], theta_set)
     tau = np.asarray(tension, float) / (s.reduced_mass * n * n * l_max)

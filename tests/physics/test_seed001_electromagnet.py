@@ -31,9 +31,9 @@ def run(path: Path, **overrides):
     tr = simulate(s)
     b = environment_model(s).sample(tr.t).b_eci
     x = np.hstack((tr.q, tr.omega))
-    psi0 = math.asin(s.spacecraft["initial_misalignment"]["sine"])
-    moment = float(s.torques["residual_magnetic"]["moment"][1])
-    return s, x, b, seed001.magnet_report(tr.t, x, b, moment, s.spacecraft["inertia"], psi0)
+    psi0 = math.asin(s.spacecraft.initial_misalignment.sine)
+    moment = float(s.torques["residual_magnetic"].moment[1])
+    return s, x, b, seed001.magnet_report(tr.t, x, b, moment, s.spacecraft.inertia, psi0)
 
 
 @pytest.fixture(scope="module")
@@ -49,12 +49,12 @@ def aligned():
 def test_scenario_in_the_notes_units():
     s = load(LARGE)
     # 3.3e9 abamp cm^2: 1 abA = 10 A, 1 cm^2 = 1e-4 m^2 -> 3.3e6 A m^2 along body eta (+y)
-    np.testing.assert_allclose(s.torques["residual_magnetic"]["moment"], [0.0, 3.3e9 * 10.0 * 1e-4, 0.0], rtol=1e-15)
-    assert s.orbit["altitude"] == pytest.approx(250 * 1852.0, rel=1e-15)  # nmi
-    assert s.orbit["inclination"] == pytest.approx(25.0 * DEG, rel=1e-15)
-    np.testing.assert_allclose(np.diag(s.spacecraft["inertia"]), [1.92e5, 3.1e5, 1.92e5], rtol=1e-15)
-    assert s.spacecraft["initial_misalignment"]["sine"] == 0.927
-    assert load(ALIGNED).spacecraft["initial_misalignment"]["sine"] == 0.00267
+    np.testing.assert_allclose(s.torques["residual_magnetic"].moment, [0.0, 3.3e9 * 10.0 * 1e-4, 0.0], rtol=1e-15)
+    assert s.orbit.altitude == pytest.approx(250 * 1852.0, rel=1e-15)  # nmi
+    assert s.orbit.inclination == pytest.approx(25.0 * DEG, rel=1e-15)
+    np.testing.assert_allclose(np.diag(s.spacecraft.inertia), [1.92e5, 3.1e5, 1.92e5], rtol=1e-15)
+    assert s.spacecraft.initial_misalignment.sine == 0.927
+    assert load(ALIGNED).spacecraft.initial_misalignment.sine == 0.00267
 
 
 def test_field_option_is_eq1_along_the_scenario_orbit():

@@ -83,7 +83,7 @@ def test_plant_step_converges_to_the_continuous_law_at_second_order():
     """The held tension (linear: from the last two commands) against the law applied at every RK4
     stage (tether.AngleHold): the difference falls ~4x per halving of the step."""
     s = load(OUT).with_overrides(duration="2000 s")
-    hold = te.AngleHold(s.lambda_max, s.controller["angle"])
+    hold = te.AngleHold(s.lambda_max, s.controller.angle)
     x0 = np.array([0.01, -45 * DEG, 0.75 * 0.01, 0.0])
     phi_end = s.orbit_rate * 2000.0
     _, ref = hold.propagate(x0, phi_end, 8000)
@@ -128,8 +128,8 @@ def test_reel_out_follows_eqs_7_to_10(reel_out):
 def test_reel_out_error_is_the_first_order_term(reel_out):
     """theta - theta_set at the end is tether.first_order_deviation's a lambda (the law's O(lambda))."""
     s, tr, _ = reel_out
-    a, _ = te.first_order_deviation(s.controller["angle"])
-    assert tr.angle[-1] - s.controller["angle"] == pytest.approx(a * tr.length[-1] / s.orbit_radius, rel=0.02)
+    a, _ = te.first_order_deviation(s.controller.angle)
+    assert tr.angle[-1] - s.controller.angle == pytest.approx(a * tr.length[-1] / s.orbit_radius, rel=0.02)
 
 
 def test_reel_in_leaves_the_law(reel_in):
@@ -141,7 +141,7 @@ def test_reel_in_leaves_the_law(reel_in):
     bounds = {round(b / DEG, 2): (phi, sigma) for b, phi, sigma in r.leaves}
     assert set(bounds) == {0.05, 1.0, 10.0}
     assert 0.05 < bounds[1.0][1] < 0.15  # measured: sigma = 0.087
-    assert tr.angle[-1] < s.controller["angle"] - 10 * DEG  # toward -45 deg
+    assert tr.angle[-1] < s.controller.angle - 10 * DEG  # toward -45 deg
     # early on, still on the law: Eq. (9)'s time to sigma = 0.9 within 0.1 %
     assert r.eq9[0][0] == 0.9 and r.eq9[0][1] == pytest.approx(r.eq9[0][2], rel=1e-3)
     text = seed001.tether_text(r, s.name)
