@@ -39,7 +39,7 @@ class AgenaControllerNode(SimNode):
     def __init__(self, **kwargs: Any):
         super().__init__("controller", DEFAULTS, **kwargs)
         s = scenario_of(self)
-        if s.controller["type"] == "external":  # a hand-started replacement runs ours
+        if s.controller.type == "external":  # a hand-started replacement runs ours
             s = s.with_overrides(controller={**s.raw["controller"], "type": "compensation"})
         self.ctl = CompensationController(s)
         self.sensors = AgenaSensors(s)

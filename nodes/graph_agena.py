@@ -38,8 +38,8 @@ def recorded_topics(s: AgenaScenario) -> dict[str, tuple[str, int, bool]]:
 
 
 def agena_graph(s: AgenaScenario, bag: str | None) -> list[NodeSpec]:
-    ours = s.controller["type"] != "external"
-    recording = bag is not None and s.recorder["enabled"]
+    ours = s.controller.type != "external"
+    recording = bag is not None and s.recorder.enabled
     text = {"scenario_text": s.source_text}
     specs = [NodeSpec(f"torque_{src}", f"agena_torque_{src}", dict(text)) for src in s.sources]
     specs += [NodeSpec(f"sensor_{n}", f"agena_sensor_{n}", dict(text)) for n in s.agena_sensors]
@@ -48,7 +48,7 @@ def agena_graph(s: AgenaScenario, bag: str | None) -> list[NodeSpec]:
     on_attitude = (len([src for src in s.sources if src != "solar_series"])
                    + len([n for n in s.agena_sensors if n != "gimbals"]) + int(ours) + int(recording))
     on_gimbals = int("gimbals" in s.agena_sensors) + int(ours) + int(recording)
-    timeout = s.plant["input_timeout"]
+    timeout = s.plant.input_timeout
     plant: dict[str, Any] = {
         **text,
         "input_timeout": timeout,
@@ -67,7 +67,7 @@ def agena_graph(s: AgenaScenario, bag: str | None) -> list[NodeSpec]:
                        for t, (ty, last, step) in recorded_topics(s).items()],
             "end_ns": s.end_ns,
             "scenario_text": s.source_text,
-            "chunk_size": s.recorder["chunk_size"],
+            "chunk_size": s.recorder.chunk_size,
         }))
     return specs
 
@@ -90,5 +90,5 @@ def external_controller_params(s: AgenaScenario) -> dict[str, Any]:
     }
     for name, cfg in sorted(s.agena_sensors.items()):
         out[f"{name}_every_steps"] = s.sample_every(name)
-        out[f"{name}_noise_std"] = float(cfg["noise_std"])
+        out[f"{name}_noise_std"] = float(cfg.noise_std)
     return out

@@ -23,13 +23,13 @@ def recorded_topics(scenario: TetherScenario) -> dict[str, tuple[str, int, bool]
 
 
 def tether_graph(scenario: TetherScenario, bag: str | None) -> list[NodeSpec]:
-    ours = scenario.controller["type"] != "external"
-    recording = bag is not None and scenario.recorder["enabled"]
+    ours = scenario.controller.type != "external"
+    recording = bag is not None and scenario.recorder.enabled
     specs = []
     if ours:
         specs.append(NodeSpec("controller", "controller_tether",
                               {"scenario_text": scenario.source_text}))
-    timeout = scenario.plant["input_timeout"]
+    timeout = scenario.plant.input_timeout
     specs.append(NodeSpec("plant", "plant_tether", {
         "scenario_text": scenario.source_text,
         "input_timeout": timeout,
@@ -48,6 +48,6 @@ def tether_graph(scenario: TetherScenario, bag: str | None) -> list[NodeSpec]:
                        for t, (ty, last, step) in recorded_topics(scenario).items()],
             "end_ns": scenario.end_ns,
             "scenario_text": scenario.source_text,
-            "chunk_size": scenario.recorder["chunk_size"],
+            "chunk_size": scenario.recorder.chunk_size,
         }))
     return specs
