@@ -39,7 +39,7 @@ class ControllerNode(SimNode):
         scenario = loads(text) if text else load(self.param("scenario"))
         self.controller = build_controller(scenario, self.param("kind") or None)
         self.step_ns = scenario.step_ns
-        self.horizon_every = steps_between_samples(scenario.sensors["spinner_horizon"]["rate"], scenario.step)
+        self.horizon_every = steps_between_samples(scenario.sensors["spinner_horizon"].rate, scenario.step)
         self.pub = self.create_publisher(Vector3Stamped, contract.DIPOLE_COMMAND, DATA_QOS)
         self.pending: dict[int, dict[str, Any]] = {}
         self.done = -1

@@ -32,7 +32,7 @@ TRANSIT_EVENTS = ("star_mapper", "sun_mapper")
 
 
 def windowed(scenario: Scenario) -> bool:
-    return scenario.plant.get("exchange") == "stages"
+    return scenario.plant.exchange == "stages"
 
 
 def derived_topics(scenario: Scenario) -> dict[str, str]:
@@ -78,7 +78,7 @@ def _closed_loop_topics(scenario: Scenario) -> dict[str, tuple[str, int, bool]]:
     if scenario.controller is not None:
         out[contract.DIPOLE_COMMAND] = (contract.DIPOLE_COMMAND_TYPE, end, True)
     for name, cfg in scenario.sensors.items():
-        every = steps_between_samples(cfg["rate"], scenario.step)
+        every = steps_between_samples(cfg.rate, scenario.step)
         last = (scenario.steps // every) * every * scenario.step_ns
         if windowed(scenario) and name in TRANSIT_EVENTS:
             last = end  # transit events, the last window's end mark at the end (msgs_doc/topics/transits.md)
@@ -97,7 +97,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
         from .graph_agena import agena_graph
 
         return agena_graph(scenario, bag)  # type: ignore[arg-type]
-    inertia = [float(x) for x in scenario.spacecraft["inertia"].ravel()]
+    inertia = [float(x) for x in scenario.spacecraft.inertia.ravel()]
     q0, omega0 = initial_state(scenario)
     step_ns, end_ns = scenario.step_ns, scenario.end_ns
     specs = [
@@ -107,7 +107,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             {
                 **contract.environment_parameters(scenario),
                 "step_ns": step_ns,
-                "exchange": scenario.plant.get("exchange", "held"),
+                "exchange": scenario.plant.exchange,
                 "integration_step_ns": scenario.integration_step_ns,
             },
         )
@@ -129,10 +129,10 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             "scenario_text": scenario.source_text,
             "mappers": [m for m in TRANSIT_EVENTS if m in scenario.sensors],
         }))
-    if scenario.controller is not None and scenario.controller["type"] != "external":
+    if scenario.controller is not None and scenario.controller.type != "external":
         specs.append(NodeSpec("controller", "controller",
-                              {"scenario_text": scenario.source_text, "kind": scenario.controller["type"]}))
-    recording = bag is not None and scenario.recorder["enabled"]
+                              {"scenario_text": scenario.source_text, "kind": scenario.controller.type}))
+    recording = bag is not None and scenario.recorder.enabled
     if windowed(scenario):
         specs.append(NodeSpec("plant", "plant_windowed", {
             "inertia": inertia,
@@ -141,17 +141,18 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             "integration_step_ns": scenario.integration_step_ns,
             "window_steps": scenario.integration_substeps,
             "total_steps": scenario.steps * scenario.integration_substeps,
-            "tolerance": scenario.plant["tolerance"],
+            "tolerance": scenario.plant.tolerance,
             "torque_sources": sorted(scenario.torques) or [""],
-            "input_timeout": scenario.plant["input_timeout"],
+            "input_timeout": scenario.plant.input_timeout,
             "min_stage_subscribers": 1 + len(scenario.torques) + int(recording),
             "wait_for_recorder": recording,
             "min_trajectory_subscribers": len(scenario.sensors) + int(recording),
-            "wait_for_publishers": [f"{contract.ESTIMATE}:{contract.ESTIMATE_TYPE}"] if scenario.estimator else [""],
+            "wait_for_publishers": ([f"{contract.ESTIMATE}:{contract.ESTIMATE_TYPE}"] if scenario.estimator is not None
+                                    else [""]),
         }))
     else:
-        actuator = scenario.torques.get("magnetic_actuator")
-        lag = actuator["latency_steps"] if actuator is not None else -1
+        actuator = scenario.torques.magnetic_actuator
+        lag = actuator.latency_steps if actuator is not None else -1
         specs.append(NodeSpec("plant", "plant", {
             "inertia": inertia,
             "q0": [float(x) for x in q0],
@@ -160,8 +161,8 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
             "substeps": scenario.integration_substeps,
             "end_ns": end_ns,
             "torque_sources": sorted(scenario.torques) or [""],
-            "torque_hold": scenario.plant["torque_hold"],
-            "input_timeout": scenario.plant["input_timeout"],
+            "torque_hold": scenario.plant.torque_hold,
+            "input_timeout": scenario.plant.input_timeout,
             "min_clock_subscribers": 1 + int(recording),
             "min_state_subscribers": len(scenario.torques) + len(scenario.sensors) + int(recording),
             "wait_for_recorder": recording,
@@ -170,7 +171,7 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
     if recording:
         # recorder.windows: none -- the window messages are read (for the per-sample topics), not written
         read_only = set(recorded_topics(scenario)) - {contract.CLOCK} if windowed(scenario) and \
-            scenario.recorder["windows"] == "none" else set()
+            scenario.recorder.windows == "none" else set()
         specs.append(
             NodeSpec(
                 "recorder",
@@ -183,8 +184,8 @@ def graph(scenario: Scenario, bag: str | None) -> list[NodeSpec]:
                     ],
                     "end_ns": end_ns,
                     "scenario_text": scenario.source_text,
-                    "chunk_size": scenario.recorder["chunk_size"],
-                    "exchange": scenario.plant.get("exchange", "held"),
+                    "chunk_size": scenario.recorder.chunk_size,
+                    "exchange": scenario.plant.exchange,
                     "integration_step_ns": scenario.integration_step_ns,
                     "record_every": scenario.record_every,
                     "torque_sources": sorted(scenario.torques) or [""],
@@ -241,7 +242,7 @@ def add_foxglove_bridge(specs: list[NodeSpec], scenario: Scenario, port: int, pe
         "topics": [f"{t}:{ty}" for t, ty in raw.items()] or [""],
         "windows": [f"{t}:{contract.WINDOW_TYPE}" for t in sorted(window_topics)] if stages else [""],
         "derived": [f"{t}:{ty}" for t, ty in derived_topics(scenario).items()] or [""],
-        "exchange": scenario.plant.get("exchange", "held"),
+        "exchange": scenario.plant.exchange,
         "integration_step_ns": scenario.integration_step_ns,
         "record_every": getattr(scenario, "record_every", 1),
         "torque_sources": sorted(scenario.torques) or [""],

@@ -33,7 +33,7 @@ def external_controller_params(scenario: Scenario) -> dict[str, Any]:
 
         return agena_params(scenario)  # type: ignore[arg-type]
     el = orbit_elements(scenario.orbit)
-    mu = scenario.orbit["gravitational_parameter"]
+    mu = scenario.orbit.gravitational_parameter
     r, v = elements_to_state(el, mu)
     normal = np.cross(r, v)
     normal /= np.linalg.norm(normal)
@@ -41,20 +41,20 @@ def external_controller_params(scenario: Scenario) -> dict[str, Any]:
         "step_ns": scenario.step_ns,
         "end_ns": scenario.end_ns,
         "epoch": scenario.epoch,
-        "inertia": [float(x) for x in scenario.spacecraft["inertia"].ravel()],
+        "inertia": [float(x) for x in scenario.spacecraft.inertia.ravel()],
         "spin_axis_body": [0.0, 1.0, 0.0],
         "orbit_normal_eci": [float(x) for x in normal],
         "orbit_period": 2 * math.pi * math.sqrt(el.a**3 / mu),
         "sensors": sorted(scenario.sensors) or [""],
     }
-    actuator = scenario.torques.get("magnetic_actuator")
+    actuator = scenario.torques.magnetic_actuator
     if actuator is not None:
-        out.update(max_dipole=float(actuator["max_dipole"]), latency_steps=int(actuator["latency_steps"]))
+        out.update(max_dipole=float(actuator.max_dipole), latency_steps=int(actuator.latency_steps))
     if scenario.controller is not None:
-        out["nominal_spin_rate"] = float(scenario.controller["nominal_spin_rate"])
+        out["nominal_spin_rate"] = float(scenario.controller.nominal_spin_rate)
     for name, cfg in sorted(scenario.sensors.items()):
-        out[f"{name}_every_steps"] = steps_between_samples(cfg["rate"], scenario.step)
-        out[f"{name}_rate"] = float(cfg["rate"])
+        out[f"{name}_every_steps"] = steps_between_samples(cfg.rate, scenario.step)
+        out[f"{name}_rate"] = float(cfg.rate)
         params = node_params(cfg)
         for key in ("noise_std", "bias", "timing_noise_std"):
             if key in params:

@@ -97,7 +97,7 @@ def run(
     try:
         if layout not in ("single", "multi"):
             raise ValueError(f"layout must be single or multi, got {layout!r}")
-        external = getattr(scenario, "controller", None) is not None and scenario.controller["type"] == "external"
+        external = getattr(scenario, "controller", None) is not None and scenario.controller.type == "external"
         if removed or (external and getattr(scenario, "kind", "") != "tether"):
             replacements = Path(tempfile.mkdtemp(prefix="spacecraft_sim-replace-"))
         if removed:
@@ -277,7 +277,7 @@ def _run_multi(
             while True:
                 monitor.spin()
                 # Until the first step is done the plant's start-up waits apply (matching, then t = 0).
-                watchdog = ((scenario.plant["input_timeout"] if progress_t > 0.0 else 2 * STARTUP_TIMEOUT)
+                watchdog = ((scenario.plant.input_timeout if progress_t > 0.0 else 2 * STARTUP_TIMEOUT)
                             + WATCHDOG_MARGIN)
                 if monitor.t_s > progress_t:
                     progress_t, progress_at = monitor.t_s, time.monotonic()

@@ -119,14 +119,14 @@ def control_report(bags: list[str]) -> int:
             s = loads(run.scenario_text)
         if s.controller is None:
             raise ReportError(f"{path}: the bag's scenario has no controller")
-        r = summarize(run, s.controller["nominal_spin_rate"])
+        r = summarize(run, s.controller.nominal_spin_rate)
         settle = "not settled" if math.isinf(r.settling_time) else f"{r.settling_time:.0f}"
         if math.isinf(r.settling_time):
             unsettled.append(f"warning: {path} did not settle: at the end (t = {run.t[-1]:.0f} s) the spin axis is "
                              f"{r.final_angle_deg:.3f} deg from the orbit normal and the spin "
                              f"{100 * r.final_spin_error:+.2f} % off (settled: within 1 deg and 1 % to the end); "
                              "its energy is integrated over the whole run")
-        print(f"| {path} | {s.controller['type']} | {settle} | {r.energy_sq:.3e} | {r.energy_abs:.3e} "
+        print(f"| {path} | {s.controller.type} | {settle} | {r.energy_sq:.3e} | {r.energy_abs:.3e} "
               f"| {r.final_angle_deg:.3f} | {100 * r.final_spin_error:+.2f} |")
     for line in unsettled:
         print(line, file=sys.stderr)

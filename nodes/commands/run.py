@@ -46,9 +46,9 @@ def run_command(args: argparse.Namespace) -> int:
         from spacecraft_sim.torques import warm_up
 
         warm_up(scenario)
-    if scenario.controller is not None and scenario.controller["type"] == "external":
+    if scenario.controller is not None and scenario.controller.type == "external":
         print(
-            f"waiting up to {scenario.plant['input_timeout']:g} s per step for an external controller on "
+            f"waiting up to {scenario.plant.input_timeout:g} s per step for an external controller on "
             + ("/control/tension (ROS domain: see below; msgs_doc/topics/tether.md)"
                if getattr(scenario, "kind", "") == "tether" else
                "/control/gimbal_torque and /control/dipole (ROS domain: see below; msgs_doc/topics/agena.md)"
