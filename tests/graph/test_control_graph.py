@@ -73,7 +73,7 @@ def test_our_controller_spins_the_craft_up_by_the_torque_available(tmp_path):
     row = next(line for line in report.stdout.splitlines() if line.startswith(f"| {bag} |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert cells[2] == "not settled" and "final spin error, %" in report.stdout
-    nominal = sc.load(path).controller["nominal_spin_rate"]
+    nominal = sc.load(path).controller.nominal_spin_rate
     assert float(cells[6]) == pytest.approx(100 * (w[-1] / nominal - 1), abs=0.006)
     assert f"warning: {bag} did not settle" in report.stderr
 

@@ -60,7 +60,7 @@ def test_untorqued_run_conserves_momentum_in_the_bag(tmp_path):
     res = cli("run", str(path), "--bag", str(bag), "--no-progress")
     assert res.returncode == 0, res.stderr
     s = sc.load(path)
-    inertia = s.spacecraft["inertia"]
+    inertia = s.spacecraft.inertia
     from spacecraft_sim import quaternion as quat
 
     _, q, w = recorded_states(read_bag(bag))
@@ -108,7 +108,9 @@ def test_a_state_that_stops_being_finite_stops_the_run_naming_why(tmp_path, exch
         "from spacecraft_sim import scenario as sc\n"
         "from spacecraft_sim_nodes.runner import run\n"
         "s = sc.load(sys.argv[1])\n"
-        "craft = dict(s.spacecraft, initial=dict(s.spacecraft['initial'], spin_rate=1e5 * 2 * math.pi / 60))\n"
+        # a spin the validator refuses (above), built past it: model_copy
+        "initial = s.spacecraft.initial.model_copy(update={'spin_rate': 1e5 * 2 * math.pi / 60})\n"
+        "craft = s.spacecraft.model_copy(update={'initial': initial})\n"
         "r = run(dataclasses.replace(s, spacecraft=craft), sys.argv[2], progress=False)\n"
         "print(r.summary())\n"
         "sys.exit(0 if r.ok else 1)\n"
@@ -165,7 +167,7 @@ def test_the_summary_shows_the_physics_the_bag_holds(tmp_path, layout):
     spin = float(re.search(r"spin rate:\s+(-?[0-9.]+) rpm about body \+y at t = 20\.0 s", res.stdout).group(1))
     assert spin == pytest.approx(w[-1, 1] * 60 / (2 * math.pi), abs=1e-4)
     s = sc.load(path)
-    r, v = elements_to_state(orbit_elements(s.orbit), s.orbit["gravitational_parameter"])
+    r, v = elements_to_state(orbit_elements(s.orbit), s.orbit.gravitational_parameter)
     n = np.cross(r, v) / np.linalg.norm(np.cross(r, v))
     end, start = (float(x) for x in re.search(r"spin axis:\s+([0-9.]+) deg from the orbit normal \(([0-9.]+) deg",
                                                res.stdout).groups())
