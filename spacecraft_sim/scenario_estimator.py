@@ -14,7 +14,7 @@ Needs ``plant.exchange: stages`` (transits at every integration step) and a star
 """
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, cast
 
 from pydantic import model_validator
 
@@ -29,7 +29,7 @@ def torque_subset(text: str) -> tuple[str, ...]:
     from .determination.model import SUBSETS
 
     if text in SUBSETS:
-        return SUBSETS[text]
+        return cast("tuple[str, ...]", SUBSETS[text])  # determination.model: not followed by mypy
     names = tuple(n.strip() for n in text.split(",") if n.strip())
     return tuple(s for s in SOURCES if s in names)
 

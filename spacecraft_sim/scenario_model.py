@@ -6,7 +6,7 @@ its ``after`` validators, the checks across sections stay in :func:`spacecraft_s
 """
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -65,7 +65,7 @@ class Orbit(Section):
         return self
 
 
-def check_orbit(path: str, o: dict) -> None:
+def check_orbit(path: str, o: dict[str, Any]) -> None:
     given = [k for k in ("altitude", "semi_major_axis", "perigee_altitude") if o[k] is not None]
     if len(given) != 1:
         raise ScenarioError(
@@ -136,7 +136,7 @@ class Spacecraft(Section):
         return self
 
 
-def check_inertia(path: str, sc: dict) -> None:
+def check_inertia(path: str, sc: dict[str, Any]) -> None:
     inertia = sc["inertia"]
     if not np.allclose(inertia, inertia.T, rtol=1e-12, atol=0.0):
         raise ScenarioError(path + ".inertia", "must be symmetric")

@@ -22,6 +22,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
+JD = tuple[float | Array, float | Array]
+"""A two-part Julian date: floats for a scalar time, arrays (of the shape of the times) otherwise."""
 
 SECONDS_PER_DAY = 86400.0
 
@@ -46,29 +48,31 @@ class Epoch:
 
     # --- time scales ---------------------------------------------------------------------------
 
-    def jd_tai(self, t: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike]:
+    def jd_tai(self, t: ArrayLike = 0.0) -> tuple[float, Array]:
         """Two-part TAI Julian date at ``t`` seconds after the epoch."""
         return self.tai1, self.tai2 + np.asarray(t, dtype=float) / SECONDS_PER_DAY
 
-    def jd_utc(self, t: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike]:
+    def jd_utc(self, t: ArrayLike = 0.0) -> JD:
         """Two-part UTC Julian date at ``t`` (SI) seconds after the epoch (``erfa.taiutc``)."""
         tai1, tai2 = self.jd_tai(t)
         if np.ndim(tai2) == 0:
             u1, u2 = erfa.taiutc(tai1, float(tai2))
             return float(u1), float(u2)
-        return erfa.taiutc(tai1, tai2)
+        u1, u2 = erfa.taiutc(tai1, tai2)
+        return u1, u2
 
-    def jd_ut1(self, t: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike]:
+    def jd_ut1(self, t: ArrayLike = 0.0) -> JD:
         """Two-part UT1 Julian date; **UT1 = UTC** in this project."""
         return self.jd_utc(t)
 
-    def jd_tt(self, t: ArrayLike = 0.0) -> tuple[ArrayLike, ArrayLike]:
+    def jd_tt(self, t: ArrayLike = 0.0) -> JD:
         """Two-part TT Julian date (``erfa.taitt``: TT = TAI + 32.184 s)."""
         tai1, tai2 = self.jd_tai(t)
         if np.ndim(tai2) == 0:
             t1, t2 = erfa.taitt(tai1, float(tai2))
             return float(t1), float(t2)
-        return erfa.taitt(tai1, tai2)
+        t1, t2 = erfa.taitt(tai1, tai2)
+        return t1, t2
 
     # --- calendar ------------------------------------------------------------------------------
 
@@ -85,7 +89,7 @@ class Epoch:
             s, f = 59, 999999
         return _dt.datetime(int(iy), int(im), int(iday), h, m, s, f, tzinfo=_dt.UTC)
 
-    def decimal_year(self, t: ArrayLike = 0.0) -> ArrayLike:
+    def decimal_year(self, t: ArrayLike = 0.0) -> float | Array:
         """UTC calendar year plus the elapsed fraction of that year (in days of that year)."""
         u1, u2 = self.jd_utc(t)
         iy, _, _, _ = erfa.d2dtf("UTC", 6, u1, u2)

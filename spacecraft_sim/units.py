@@ -132,7 +132,9 @@ def yaml_number_hint(value: object, whole: bool = False) -> str:
     dot) and ``1.0e6`` (no exponent sign) as strings.  ``whole``: the field wants an integer."""
     if isinstance(value, float) and whole and value.is_integer() and abs(value) < 2**63:
         return f" (write it as {int(value)})"
-    m = _AS_TEXT.fullmatch(value.strip()) if isinstance(value, str) else None
+    if not isinstance(value, str):
+        return ""
+    m = _AS_TEXT.fullmatch(value.strip())
     if m is None or not any(c.isdigit() for c in m.group(2)):
         return ""
     sign, mantissa, esign, exponent = m.groups()

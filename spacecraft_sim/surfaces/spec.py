@@ -213,7 +213,7 @@ class SurfaceSpec(Section):
 
     def to_plain(self) -> dict[str, Any]:
         """The fields given, in SI, as JSON-ready values (what the pressure-torque nodes are given)."""
-        return _jsonable(self.model_dump(exclude_unset=True))
+        return _jsonable_fields(self)
 
 
 class BuiltinArrs(Section):
@@ -229,7 +229,12 @@ class BuiltinArrs(Section):
         return arrs_surface_model(panel_cant=self.panel_cant, drag_coefficient=self.drag_coefficient)
 
     def to_plain(self) -> dict[str, Any]:
-        return _jsonable(self.model_dump(exclude_unset=True))
+        return _jsonable_fields(self)
+
+
+def _jsonable_fields(section: Section) -> dict[str, Any]:
+    """The fields given of ``section`` as JSON-ready values (:func:`_jsonable` of each)."""
+    return {k: _jsonable(v) for k, v in section.model_dump(exclude_unset=True).items()}
 
 
 def _jsonable(value: Any) -> Any:
