@@ -1,6 +1,7 @@
 """Static checks, run by the suite (and so by CI): mypy --strict on the packages pyproject.toml
 names (spacecraft_sim/bag: the bag format others build on; the topic contract; the typed scenario:
-its schema, units, timescales and sections), so the shipped py.typed is a kept promise there; and ruff with the rule set of pyproject.toml ([tool.ruff]) on the whole tree."""
+its schema, units, timescales and sections), so the shipped py.typed is a kept promise there; and
+ruff with the rule set of pyproject.toml ([tool.ruff]) on the whole tree."""
 
 from __future__ import annotations
 
