@@ -189,13 +189,13 @@ def environment_parameters(scenario: Any) -> dict[str, Any]:
         "raan": float(el.raan),
         "argument_of_perigee": float(el.argp),
         "true_anomaly": float(el.nu0),
-        "gravitational_parameter": float(scenario.orbit["gravitational_parameter"]),
-        "magnetic_field": str(env["magnetic_field"]),
-        "shadow": str(env["shadow"]),
-        "atmosphere": str(env["atmosphere"]),
-        "corotating_atmosphere": bool(env["corotating_atmosphere"]),
-        "solar_constant": float(env["solar_constant"]),
-        "solar_pressure_override": -1.0 if env["solar_pressure"] is None else float(env["solar_pressure"]),
+        "gravitational_parameter": float(scenario.orbit.gravitational_parameter),
+        "magnetic_field": str(env.magnetic_field),
+        "shadow": str(env.shadow),
+        "atmosphere": str(env.atmosphere),
+        "corotating_atmosphere": bool(env.corotating_atmosphere),
+        "solar_constant": float(env.solar_constant),
+        "solar_pressure_override": -1.0 if env.solar_pressure is None else float(env.solar_pressure),
     }
 
 

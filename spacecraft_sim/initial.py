@@ -15,7 +15,8 @@ y axis; Table 1: I_y is the largest moment).  At the epoch:
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,31 +24,36 @@ from . import quaternion as quat
 from .constants import R_EARTH
 from .orbit import KeplerElements, elements_to_state
 
+if TYPE_CHECKING:
+    from .scenario_model import Orbit
 
-def orbit_elements(orbit: dict[str, Any]) -> KeplerElements:
+
+def orbit_elements(orbit: Orbit) -> KeplerElements:
     """Keplerian elements from a validated scenario ``orbit`` section (SI)."""
-    e = orbit.get("eccentricity") or 0.0
-    if orbit.get("altitude") is not None:
-        a = R_EARTH + orbit["altitude"]
-    elif orbit.get("semi_major_axis") is not None:
-        a = orbit["semi_major_axis"]
+    e = orbit.eccentricity or 0.0
+    if orbit.altitude is not None:
+        a = R_EARTH + orbit.altitude
+    elif orbit.semi_major_axis is not None:
+        a = orbit.semi_major_axis
     else:
-        rp = R_EARTH + orbit["perigee_altitude"]
-        ra = R_EARTH + orbit["apogee_altitude"]
+        rp = R_EARTH + orbit.perigee_altitude
+        ra = R_EARTH + orbit.apogee_altitude
         a = 0.5 * (rp + ra)
         e = (ra - rp) / (ra + rp)
-    argp = orbit.get("argument_of_perigee") or 0.0
-    if orbit.get("argument_of_latitude") is not None:
-        nu0 = orbit["argument_of_latitude"] - argp
+    argp = orbit.argument_of_perigee or 0.0
+    if orbit.argument_of_latitude is not None:
+        nu0 = orbit.argument_of_latitude - argp
     else:
-        nu0 = orbit.get("true_anomaly") or 0.0
-    return KeplerElements(a=a, e=e, i=orbit["inclination"], raan=orbit.get("raan") or 0.0, argp=argp, nu0=nu0)
+        nu0 = orbit.true_anomaly or 0.0
+    return KeplerElements(a=a, e=e, i=orbit.inclination, raan=orbit.raan or 0.0, argp=argp, nu0=nu0)
 
 
 def spinner_initial_state(
-    r: np.ndarray, v: np.ndarray, inertia: np.ndarray, initial: dict[str, Any]
+    r: np.ndarray, v: np.ndarray, inertia: np.ndarray, initial: Mapping[str, float]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(q0, omega0)``: attitude quaternion (body to eci) and body rate at the epoch."""
+    """``(q0, omega0)``: attitude quaternion (body to eci) and body rate at the epoch.  ``initial``:
+    the fields of a scenario's ``spacecraft.initial`` as a plain mapping (SI; ``Initial.to_plain()``,
+    or :attr:`spacecraft_sim.control.closed_loop.ClosedLoopConfig.initial`)."""
     r_hat = r / np.linalg.norm(r)
     n = np.cross(r, v)
     n /= np.linalg.norm(n)
@@ -70,11 +76,12 @@ def spinner_initial_state(
 
 def initial_state(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
     """``(q0, omega0)`` of a loaded :class:`~spacecraft_sim.scenario.Scenario`."""
-    if scenario.spacecraft.get("initial_misalignment") is not None:
+    craft = scenario.spacecraft
+    if craft.initial_misalignment is not None:
         return magnet_initial_state(scenario)
     el = orbit_elements(scenario.orbit)
-    r, v = elements_to_state(el, scenario.orbit["gravitational_parameter"])
-    return spinner_initial_state(r, v, scenario.spacecraft["inertia"], scenario.spacecraft["initial"])
+    r, v = elements_to_state(el, scenario.orbit.gravitational_parameter)
+    return spinner_initial_state(r, v, craft.inertia, craft.initial.to_plain())
 
 
 def magnet_initial_state(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -86,11 +93,11 @@ def magnet_initial_state(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
     from .electromagnet import initial_state as magnet_state
     from .simulate import environment_model
 
-    misalignment = scenario.spacecraft["initial_misalignment"]
-    frame = OrbitFrame.from_elements(orbit_elements(scenario.orbit), scenario.orbit["gravitational_parameter"])
+    misalignment = scenario.spacecraft.initial_misalignment
+    frame = OrbitFrame.from_elements(orbit_elements(scenario.orbit), scenario.orbit.gravitational_parameter)
     b0 = environment_model(scenario).sample(0.0).b_eci[0]
-    moment = float(scenario.torques["residual_magnetic"]["moment"][1])
-    magnet = MagnetAttitude(RigidBody(scenario.spacecraft["inertia"]), moment, lambda _t: b0)
-    corotating = misalignment["angular_momentum"] == "zero_relative_to_orbit"
-    x0 = magnet_state(magnet, frame, math.asin(misalignment["sine"]), corotating=corotating)
+    moment = float(scenario.torques["residual_magnetic"].moment[1])
+    magnet = MagnetAttitude(RigidBody(scenario.spacecraft.inertia), moment, lambda _t: b0)
+    corotating = misalignment.angular_momentum == "zero_relative_to_orbit"
+    x0 = magnet_state(magnet, frame, math.asin(misalignment.sine), corotating=corotating)
     return x0[:4], x0[4:]

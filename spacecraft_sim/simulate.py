@@ -60,7 +60,7 @@ class _Loop:
         if "magnetic_actuator" in names:
             self.actuator = actuator_from_params(source_params("magnetic_actuator", scenario))
             self.lag = 1 + self.actuator.latency_steps
-        kind = controller or (scenario.controller or {}).get("type")
+        kind = controller or (scenario.controller.type if scenario.controller is not None else None)
         closed = self.actuator is not None and kind is not None
         if closed and kind == "external":
             raise ValueError("the plain loop runs built-in controllers only (kalman, simple); not 'external'")
@@ -126,14 +126,14 @@ def simulate(scenario: Scenario, sources: Iterable[str] | None = None, controlle
     ``t_{k-1-latency}`` (``msgs_doc/topics/control_dipole.md``).  An external controller cannot
     run here (``ValueError``).
     """
-    if scenario.plant.get("exchange") == "stages":
-        return simulate_windowed(scenario, scenario.step, sources, scenario.plant["tolerance"], controller)
+    if scenario.plant.exchange == "stages":
+        return simulate_windowed(scenario, scenario.step, sources, scenario.plant.tolerance, controller)
     names = sorted(scenario.torques if sources is None else sources)
     models = {n: build_source(n, source_params(n, scenario)) for n in names}
     exchanged = exchanged_sources(names)
     q0, omega0 = initial_state(scenario)
-    plant = Plant(scenario.spacecraft["inertia"], q0, omega0, scenario.step_ns, scenario.integration_substeps,
-                  scenario.plant["torque_hold"])
+    plant = Plant(scenario.spacecraft.inertia, q0, omega0, scenario.step_ns, scenario.integration_substeps,
+                  scenario.plant.torque_hold)
     envs = EnvironmentBatches(environment_model(scenario), scenario.step_ns)
     n_steps = scenario.steps
 
@@ -186,7 +186,7 @@ def simulate_windowed(scenario: Scenario, window: float, sources: Iterable[str] 
         raise ValueError(f"window {window} s is not a whole number of integration steps of {h_ns * 1e-9:g} s")
     n_steps = scenario.steps * scenario.integration_substeps
     q0, omega0 = initial_state(scenario)
-    plant = WindowedPlant(scenario.spacecraft["inertia"], q0, omega0, h_ns, m, tolerance)
+    plant = WindowedPlant(scenario.spacecraft.inertia, q0, omega0, h_ns, m, tolerance)
     envs = HalfStepEnvironment(environment_model(scenario), h_ns)
 
     def evaluator(window_env: EnvRows, extra: dict[str, object],

@@ -325,7 +325,7 @@ def _inertia(run: RecordedRun) -> np.ndarray:
         from ..scenario import loads
 
         try:
-            return loads(run.scenario_text).spacecraft["inertia"]
+            return loads(run.scenario_text).spacecraft.inertia
         except Exception:  # a user's bag with another scenario format: fall back below
             pass
     return np.eye(3)
@@ -341,7 +341,7 @@ def _scenario_line(run: RecordedRun) -> str:
     except Exception:
         return ""
     return (f"Scenario `{s.name}`: epoch {s.epoch}, step {s.step:g} s, RK4 integration step "
-            f"{s.step / s.integration_substeps:g} s, field {s.environment['magnetic_field']}.")
+            f"{s.step / s.integration_substeps:g} s, field {s.environment.magnetic_field}.")
 
 
 def _figures(runs: dict[str, RecordedRun], devs: dict[str, Deviations], reference: str, folder: Path,

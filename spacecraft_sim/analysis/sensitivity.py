@@ -17,6 +17,7 @@ import numpy as np
 from ..constants import ARCSEC, FT_LBF
 from ..scenario import Scenario
 from ..simulate import simulate
+from ..surfaces.spec import BuiltinArrs
 from .deviations import deviations, in_convention
 
 
@@ -35,7 +36,7 @@ def variants(scenario: Scenario) -> list[Variant]:
         out.append(Variant(f"time of day {hours:+d} h", {"epoch": e}))
     e = epoch.replace(year=2026).strftime("%Y-%m-%dT%H:%M:%SZ")
     out.append(Variant("year 2026 (today's field)", {"epoch": e}))
-    base_az = round(float(scenario.spacecraft["initial"]["tilt_azimuth"]) * 180.0 / 3.141592653589793) % 360
+    base_az = round(float(scenario.spacecraft.initial.tilt_azimuth) * 180.0 / 3.141592653589793) % 360
     for az in [a for a in (0, 90, 180, 270) if a != base_az]:
         out.append(Variant(f"tilt azimuth {az} deg", {"initial": {**raw_initial, "tilt_azimuth": f"{az} deg"}}))
     out.append(Variant("spin phase 90 deg", {"initial": {**raw_initial, "spin_phase": "90 deg"}}))
@@ -45,7 +46,7 @@ def variants(scenario: Scenario) -> list[Variant]:
         epoch - dt.timedelta(days=185, hours=11, minutes=49)
     out.append(Variant("other phasing (sun across the orbit plane)",
                        {"epoch": other.strftime("%Y-%m-%dT%H:%M:%SZ")}))
-    tilt = float(scenario.spacecraft["initial"]["tilt_from_orbit_normal"]) * 180.0 / 3.141592653589793
+    tilt = float(scenario.spacecraft.initial.tilt_from_orbit_normal) * 180.0 / 3.141592653589793
     out.append(Variant("spin axis along -orbit normal",
                        {"initial": {**raw_initial, "tilt_from_orbit_normal": f"{180.0 - tilt:.6g} deg"}}))
     out.append(Variant("tilted dipole field", {"environment": {**scenario.raw.get("environment", {}),
@@ -101,10 +102,11 @@ def to_markdown(results: list[tuple[str, dict[str, tuple[float, float]]]], minut
 
 def _with_surfaces(scenario: Scenario, **arrs: float) -> Scenario:
     """The scenario with the built-in ARRS surfaces and the given open parameters (SI)."""
-    current = scenario.spacecraft["surfaces"] or {"builtin": "arrs"}
-    if current.get("builtin") != "arrs":
+    current = scenario.spacecraft.surfaces
+    if current is not None and not isinstance(current, BuiltinArrs):
         raise ValueError("the fits are of the built-in ARRS surfaces (spacecraft.surfaces: arrs)")
-    spec = {**current, **{k: float(v) for k, v in arrs.items()}}
+    given = current.to_plain() if current is not None else {"builtin": "arrs"}
+    spec = {**given, **{k: float(v) for k, v in arrs.items()}}
     return scenario.with_overrides(spacecraft={**scenario.raw["spacecraft"], "surfaces": spec})
 
 
@@ -146,7 +148,8 @@ def fit_drag_coefficient(scenario: Scenario, peak_nm: float = 3.0e-6 * FT_LBF,
     """The ``C`` of the ARRS surfaces (the torque is proportional to ``C rho``) that gives the paper's
     aerodynamic peak over one orbit (3.0e-6 ft-lb), and the peak (N m) the scenario gives now."""
     now = aerodynamic_peak(scenario, minutes)
-    c_now = float((scenario.spacecraft["surfaces"] or {}).get("drag_coefficient", 2.0))
+    surfaces = scenario.spacecraft.surfaces
+    c_now = float(surfaces.drag_coefficient if surfaces is not None else 2.0)
     return c_now * peak_nm / now, now
 
 

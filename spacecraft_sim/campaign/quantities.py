@@ -173,12 +173,12 @@ def extract(spec: Any, scenario: Scenario, runs: dict[str, RecordedRun]) -> dict
                     out[f"{col}.{a}.{t:g}min"] = float(sampled[a][i] / ARCSEC)
     if "control" in spec.quantities:
         o = spec.quantities["control"]
-        c = summarize(runs[CLOSED], scenario.controller["nominal_spin_rate"], o["angle_tolerance"],
+        c = summarize(runs[CLOSED], scenario.controller.nominal_spin_rate, o["angle_tolerance"],
                       o["spin_tolerance"])
         from ..initial import orbit_elements
         from ..orbit import period
 
-        orbit = period(orbit_elements(scenario.orbit), scenario.orbit["gravitational_parameter"])
+        orbit = period(orbit_elements(scenario.orbit), scenario.orbit.gravitational_parameter)
         out.update(settling_time=c.settling_time, settling_orbits=c.settling_time / orbit, energy_sq=c.energy_sq,
                    energy_abs=c.energy_abs, final_angle_deg=c.final_angle_deg, final_spin_error=c.final_spin_error)
     return out

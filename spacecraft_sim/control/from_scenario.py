@@ -25,32 +25,33 @@ def controller_config(scenario: Any) -> ClosedLoopConfig:
     c = scenario.controller
     act = scenario.torques["magnetic_actuator"]
     sensors = scenario.sensors
-    horizon = sensors.get("spinner_horizon", {})
+    horizon = sensors.get("spinner_horizon")
+    magnetometer, gyro = sensors.get("magnetometer"), sensors.get("gyro")
     return ClosedLoopConfig(
         epoch=scenario.epoch,
         elements=orbit_elements(scenario.orbit),
-        inertia=scenario.spacecraft["inertia"],
-        initial=dict(scenario.spacecraft["initial"]),
-        nominal_spin_rate=c["nominal_spin_rate"],
-        max_dipole=act["max_dipole"],
-        mu=scenario.orbit["gravitational_parameter"],
-        latency_steps=act["latency_steps"],
-        field_model=scenario.environment["magnetic_field"],
-        reference_field_model=c["reference_field"],
-        horizon_period=1.0 / horizon["rate"] if horizon else 6.0,
-        roll_noise=horizon.get("noise_std", 0.0) if horizon else 0.0,
-        magnetometer_noise=sensors.get("magnetometer", {}).get("noise_std", 0.0),
-        gyro_noise=sensors.get("gyro", {}).get("noise_std", 0.0),
+        inertia=scenario.spacecraft.inertia,
+        initial=scenario.spacecraft.initial.to_plain(),
+        nominal_spin_rate=c.nominal_spin_rate,
+        max_dipole=act.max_dipole,
+        mu=scenario.orbit.gravitational_parameter,
+        latency_steps=act.latency_steps,
+        field_model=scenario.environment.magnetic_field,
+        reference_field_model=c.reference_field,
+        horizon_period=1.0 / horizon.rate if horizon is not None else 6.0,
+        roll_noise=horizon.noise_std if horizon is not None else 0.0,
+        magnetometer_noise=magnetometer.noise_std if magnetometer is not None else 0.0,
+        gyro_noise=gyro.noise_std if gyro is not None else 0.0,
         seed=scenario.seed,
         substeps=scenario.integration_substeps,
         gravity_gradient="gravity_gradient" in scenario.torques,
-        controller={k: c[k] for k in PASS_THROUGH if c.get(k) is not None},
+        controller={k: getattr(c, k) for k in PASS_THROUGH if getattr(c, k) is not None},
     )
 
 
 def build_controller(scenario: Any, kind: str | None = None):  # type: ignore[no-untyped-def]
     """The scenario's controller (``kind`` overrides ``controller.type``: kalman or simple)."""
-    kind = kind or scenario.controller["type"]
+    kind = kind or scenario.controller.type
     if kind not in ("kalman", "simple"):
         raise ValueError(f"no built-in controller of type {kind!r} (kalman or simple)")
     return make_controller(controller_config(scenario), kind, scenario.step)

@@ -134,7 +134,7 @@ class BagEstimate:
     def report(self) -> str:
         n, correct, wrong, unused = self.identification()
         steps = self.scenario.duration
-        torques = self.scenario.estimator["torques"] if self.scenario.estimator else "all five"
+        torques = self.scenario.estimator.torques if self.scenario.estimator is not None else "all five"
         out = [(f"{self.scenario.name}: {n} transits over {steps:.0f} s, reduced in {self.wall_time:.2f} s "
                 f"({steps / max(self.wall_time, 1e-9):.0f} x real time); model torques: {torques}")]
         ident = correct + wrong

@@ -162,7 +162,7 @@ class VehicleModel:
             raise ValueError(f"unknown torque sources {sorted(unknown)} (known: {', '.join(ALL_SOURCES)})")
         self.scenario = scenario
         self.sources = tuple(s for s in ALL_SOURCES if s in sources)
-        self.inertia = np.ascontiguousarray(scenario.spacecraft["inertia"], dtype=float)
+        self.inertia = np.ascontiguousarray(scenario.spacecraft.inertia, dtype=float)
         self.inv_inertia = np.ascontiguousarray(np.linalg.inv(self.inertia))
         self.h_ns = scenario.integration_step_ns
         self.h = self.h_ns * 1e-9

@@ -47,11 +47,11 @@ MAPPERS = {"star_mapper": STAR, "sun_mapper": SUN}
 def mapper_config(scenario: Scenario) -> MapperConfig:
     """The scenario's mapper settings as the filter's :class:`MapperConfig` (the sensor models'
     defaults where the scenario is silent)."""
-    st = scenario.sensors.get("star_mapper", {})
-    sun = scenario.sensors.get("sun_mapper", {})
+    st = scenario.sensors.get("star_mapper")
+    sun = scenario.sensors.get("sun_mapper")
 
-    def get(d: dict[str, Any], key: str, dflt: Any) -> Any:
-        v = d.get(key)
+    def get(section: Any, field: str, dflt: Any) -> Any:
+        v = None if section is None else getattr(section, field)
         return dflt if v is None else v
 
     return MapperConfig(
@@ -75,14 +75,14 @@ def build_filter(scenario: Scenario) -> TransitEKF:
     est = scenario.estimator
     if est is None:
         raise ValueError("the scenario has no estimator section")
-    estimate = tuple(n.strip() for n in est["estimate"].split(",") if n.strip())
-    model = VehicleModel(scenario, torque_subset(est["torques"]), eddy_model=est["eddy_model"], estimate=estimate)
-    sigma = np.r_[[est["initial_attitude_sigma"]] * 3, [est["initial_rate_sigma"]] * 3]
+    estimate = tuple(n.strip() for n in est.estimate.split(",") if n.strip())
+    model = VehicleModel(scenario, torque_subset(est.torques), eddy_model=est.eddy_model, estimate=estimate)
+    sigma = np.r_[[est.initial_attitude_sigma] * 3, [est.initial_rate_sigma] * 3]
     q_true, w_true = initial_state(scenario)
     q0, w0 = perturbed_start(np.asarray(q_true), np.asarray(w_true), sigma, sensor_rng(scenario.seed, "estimator"))
-    p_sigma = np.abs(model.nominal_parameters) * est["parameter_sigma"]
+    p_sigma = np.abs(model.nominal_parameters) * est.parameter_sigma
     cov0 = np.diag(np.r_[sigma, p_sigma] ** 2)
-    tuning = FilterTuning(q_acc=est["process_noise"])
+    tuning = FilterTuning(q_acc=est.process_noise)
     return TransitEKF(model, 0.0, q0, w0, cov0, config=mapper_config(scenario), tuning=tuning)
 
 
