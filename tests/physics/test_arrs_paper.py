@@ -32,7 +32,7 @@ from spacecraft_sim.analysis.deviations import (
     spin_averaged,
 )
 from spacecraft_sim.analysis.report import STATUS, status
-from spacecraft_sim.analysis.sensitivity import aerodynamic_peak
+from spacecraft_sim.analysis.sensitivity import _with_surfaces, aerodynamic_peak
 from spacecraft_sim.constants import ARCSEC, FT_LBF
 from spacecraft_sim.simulate import simulate
 from spacecraft_sim.surfaces import SurfaceModel, arrs_surface_model, azimuth_frame
@@ -76,7 +76,7 @@ def table2():
         run = _run(45, "igrf", "0.1 s", source)
         devs[name] = in_convention(deviations(ref.t, run.q, ref.q), "paper")
     devs["total"] = in_convention(deviations(ref.t, simulate(s).q, ref.q), "paper")
-    periods = ripple_periods(s.spacecraft["inertia"], ref.omega[0, 1])
+    periods = ripple_periods(s.spacecraft.inertia, ref.omega[0, 1])
     raw = {n: {a: v / ARCSEC for a, v in d.at(MARKS_S).items()} for n, d in devs.items()}
     avg = {n: {a: v / ARCSEC for a, v in spin_averaged(d, periods).at(MARKS_S).items()} for n, d in devs.items()}
     return {"devs": devs, "raw": raw, "avg": avg}
@@ -99,7 +99,7 @@ class TestFitted:
 
     def test_windmill_cant_gives_the_paper_45_minute_spin_up(self, table2):
         """The panel cant (0.19405 deg, fitted once) puts the solar delta-theta at 45 min on +122.6."""
-        cant = sc.load(ARRS).spacecraft["surfaces"]["panel_cant"]
+        cant = sc.load(ARRS).spacecraft.surfaces.panel_cant
         assert math.degrees(cant) == pytest.approx(0.194, abs=0.001)
         got = table2["raw"]["solar"]["d_theta"][-1]
         print(f"\nsolar d_theta at 45 min: {got:+.3f} arcsec (paper +122.6, fitted)")
@@ -110,6 +110,20 @@ class TestFitted:
         peak = aerodynamic_peak(_scenario(), 95.0) / FT_LBF
         print(f"\naerodynamic peak over one orbit: {peak:.4e} ft-lb (paper 3.0e-6, fitted)")
         assert peak == pytest.approx(3.0e-6, rel=2e-3)
+
+    def test_the_fits_move_one_open_parameter_of_the_built_in_arrs(self):
+        """The fits (fit_panel_cant, fit_drag_coefficient) re-run the scenario with one open parameter
+        of the built-in ARRS moved: it lands in the typed surfaces, the other one kept; a scenario
+        with its own surface model has no such parameter to fit."""
+        base = sc.load(ARRS)
+        moved = _with_surfaces(base, panel_cant=0.01)
+        assert moved.spacecraft.surfaces.panel_cant == 0.01
+        assert moved.spacecraft.surfaces.drag_coefficient == base.spacecraft.surfaces.drag_coefficient
+        own = base.with_overrides(spacecraft={**base.raw["spacecraft"], "surfaces": {
+            "parts": [{"type": "disk", "radius": "0.5 m", "centre": [0, 0.1, 0], "normal": [0, 1, 0],
+                       "optics": {"reflection_coefficient": 0.2}}]}})
+        with pytest.raises(ValueError, match="built-in ARRS"):
+            _with_surfaces(own, drag_coefficient=2.2)
 
     def test_eddy_current_spin_decay_fitted_by_the_time_of_day(self, table2):
         ours = table2["raw"]["eddy_current"]["d_theta"]
@@ -228,7 +242,7 @@ class TestWindmill:
         against the closed form, spin-axis torque included."""
         from spacecraft_sim.torques.pressure_cache import _sphere_key
 
-        cant = sc.load(ARRS).spacecraft["surfaces"]["panel_cant"]
+        cant = sc.load(ARRS).spacecraft.surfaces.panel_cant
         m0, m1 = arrs_surface_model(), arrs_surface_model(panel_cant=cant)
         frame = azimuth_frame((0, 1, 0), (1, 0, 0))
         el, n = np.radians(np.arange(-90.0, 90.5, 0.5)), 720

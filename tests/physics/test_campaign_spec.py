@@ -128,11 +128,11 @@ def test_values_land_in_the_scenario_in_its_own_units():
         e0 = dt.datetime.fromisoformat(base_sc.epoch.replace("Z", "+00:00"))
         e1 = dt.datetime.fromisoformat(sc.epoch.replace("Z", "+00:00"))
         assert (e1 - e0).total_seconds() == pytest.approx(v["time_of_day"] * 3600.0, abs=1e-5)
-        ini = sc.spacecraft["initial"]
-        assert ini["spin_phase"] == pytest.approx(v["spin_phase"] * DEG, rel=1e-14)
-        assert ini["tilt_from_orbit_normal"] == pytest.approx(v["sense"] * DEG, rel=1e-14)
-        m0 = base_sc.torques["residual_magnetic"]["moment"]
-        m1 = sc.torques["residual_magnetic"]["moment"]
+        ini = sc.spacecraft.initial
+        assert ini.spin_phase == pytest.approx(v["spin_phase"] * DEG, rel=1e-14)
+        assert ini.tilt_from_orbit_normal == pytest.approx(v["sense"] * DEG, rel=1e-14)
+        m0 = base_sc.torques["residual_magnetic"].moment
+        m1 = sc.torques["residual_magnetic"].moment
         assert m1[0] == pytest.approx(m0[0] * v["mx"], rel=1e-14)
         assert m1[1:] == pytest.approx(m0[1:], rel=1e-15)  # only the entry named
         assert sc.seed == v["seed"]

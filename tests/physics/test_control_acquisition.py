@@ -233,7 +233,7 @@ def test_acquisition_from_the_antipode_in_the_loop():
     is for the axis moving off the antipode during the run."""
     sc = _loop_case(180.0, 1.5, suite=True)
     run, angle = _angle_history(sc)
-    geo = OrbitGeometry(orbit_elements(sc.orbit), sc.orbit["gravitational_parameter"])
+    geo = OrbitGeometry(orbit_elements(sc.orbit), sc.orbit.gravitational_parameter)
     t = run.t
     b = reference_field_fn(load_config(SCENARIO)[0])(t)
     s, d = -geo.W, geo.P
@@ -278,7 +278,7 @@ def test_every_initial_attitude_settles_within_40_orbits():
 
         sc = _loop_case(60.0, 4.0, suite=True)
         run, _angle = _angle_history(sc)
-        summary = summarize(run, sc.controller["nominal_spin_rate"])
+        summary = summarize(run, sc.controller.nominal_spin_rate)
         print(f"\n60 deg (suite): settled at {summary.settling_time / 7159:.2f} orbits, "
               f"final {summary.final_angle_deg:.3f} deg")
         assert summary.settling_time < run.t[-1] - 7159.0  # achieved: 2.79 orbits of 4
@@ -314,19 +314,19 @@ def test_robustness_variants_and_summary():
     base = load(rb.SHIPPED)
     sc = rb.variant(base, {"spacecraft.initial.tilt_from_orbit_normal": "135 deg",
                            "torques.magnetic_actuator.max_dipole": "5 A*m^2"}, 2.0)
-    assert sc.spacecraft["initial"]["tilt_from_orbit_normal"] == pytest.approx(135 * DEG)
-    assert sc.torques["magnetic_actuator"]["max_dipole"] == 5.0
-    assert sc.spacecraft["initial"]["spin_rate"] == base.spacecraft["initial"]["spin_rate"]
+    assert sc.spacecraft.initial.tilt_from_orbit_normal == pytest.approx(135 * DEG)
+    assert sc.torques["magnetic_actuator"].max_dipole == 5.0
+    assert sc.spacecraft.initial.spin_rate == base.spacecraft.initial.spin_rate
     el = orbit_elements(sc.orbit)
-    geo = OrbitGeometry(el, sc.orbit["gravitational_parameter"])
+    geo = OrbitGeometry(el, sc.orbit.gravitational_parameter)
     t = np.arange(0.0, 7.0 * 7159.0, 10.0)
-    r, v = propagate(el, t, sc.orbit["gravitational_parameter"])
+    r, v = propagate(el, t, sc.orbit.gravitational_parameter)
     t_s = 10000.0  # 1.4 orbits: 5.6 orbits of holding follow
     tilt = np.where(t < t_s, 2.0 * DEG, 0.5 * DEG)
     q = np.array([quat.from_axis_angle(geo.P, -a) for a in tilt])  # quat: body -> eci
     base_q = quat.from_dcm(np.column_stack((geo.P, geo.W, np.cross(geo.P, geo.W))))  # body y = W
     q = np.array([quat.multiply(qi, base_q) for qi in q])
-    w0 = sc.controller["nominal_spin_rate"]
+    w0 = sc.controller.nominal_spin_rate
     omega = np.tile([0.0, 1.003 * w0, 0.0], (t.size, 1))
     run = RecordedRun("synthetic", np.round(t * 1e9).astype(np.int64), q, omega, r=r, v=v,
                       dipole=np.ones((t.size, 3)))

@@ -38,7 +38,7 @@ def spin():
     above the spin plane, the craft on the Sun's side of the Earth."""
     sc = load(MAPPERS)
     q0, w0 = initial_state(sc)
-    inertia = np.asarray(sc.spacecraft["inertia"], dtype=float)
+    inertia = np.asarray(sc.spacecraft.inertia, dtype=float)
     xs, _ = rk4_window(np.concatenate((q0, w0)), 0.1, np.zeros((600, 4, 3)), inertia, np.linalg.inv(inertia))
     spin_axis = quat.rotate(q0, [0.0, 1.0, 0.0])
     perp = np.cross(spin_axis, [0.0, 0.0, 1.0])

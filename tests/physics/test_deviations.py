@@ -109,7 +109,7 @@ def test_run_against_itself_is_exactly_zero(runs):
     for a in (d.d_psi, d.d_phi, d.d_theta):
         assert np.all(a == 0.0)
     assert np.all(
-        momentum_precession(run.q, run.omega, runs["scenario"].spacecraft["inertia"], run.q, run.omega) == 0.0
+        momentum_precession(run.q, run.omega, runs["scenario"].spacecraft.inertia, run.q, run.omega) == 0.0
     )
     assert np.all(spin_rate_change(run.omega, run.omega) == 0.0)
 
@@ -173,8 +173,8 @@ def test_eddy_current_delta_theta_matches_quadrature(runs):
     """
     sc, ref, run = runs["scenario"], runs["reference"], runs["eddy_current"]
     t = ref.t
-    k = sc.torques["eddy_current"]["k"]
-    inertia = sc.spacecraft["inertia"]
+    k = sc.torques["eddy_current"].k
+    inertia = sc.spacecraft.inertia
     ix, iy = inertia[0, 0], inertia[1, 1]
     assert inertia[2, 2] == ix  # the premise of the omega_y equation
 

@@ -123,8 +123,8 @@ def test_a_state_that_stops_being_finite_stops_the_run(exchange):
                             step="0.1 s" if exchange == "held" else "60 s")
     # 1e5 rpm: the validator refuses it (tests/physics/test_scenario_limits.py); built past it, as a
     # script may, the plant must still stop at the first non-finite state
-    craft = dict(s.spacecraft, initial=dict(s.spacecraft["initial"], spin_rate=1e5 * 2 * math.pi / 60))
-    s = dataclasses.replace(s, spacecraft=craft)
+    initial = s.spacecraft.initial.model_copy(update={"spin_rate": 1e5 * 2 * math.pi / 60})
+    s = dataclasses.replace(s, spacecraft=s.spacecraft.model_copy(update={"initial": initial}))
     with (np.errstate(over="ignore", invalid="ignore"),
           pytest.raises(FloatingPointError, match=r"stopped being finite at t = .*\(shorten integration_step\)")):
         simulate(s, sources=["gravity_gradient"])

@@ -72,8 +72,8 @@ def test_table1_dark_change_is_five_percent_of_m_x_in_the_shipped_scenarios():
     assert TABLE1_DARK_FRACTION == 0.05
     for name in ("arrs.yaml", "arrs_mappers.yaml"):
         p = load(SCENARIOS / name).torques["residual_magnetic"]
-        np.testing.assert_allclose(p["moment"], sunlit, rtol=1e-12)
-        np.testing.assert_allclose(p["dark_change"], table1_dark_delta(p["moment"]), rtol=1e-12)
+        np.testing.assert_allclose(p.moment, sunlit, rtol=1e-12)
+        np.testing.assert_allclose(p.dark_change, table1_dark_delta(p.moment), rtol=1e-12)
 
 
 def test_dark_side_moment_is_a_switch_on_the_solar_pressure():

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from spacecraft_sim import quaternion as quat
 from spacecraft_sim import scenario as sc
+from spacecraft_sim import scenario_model as sm
 from spacecraft_sim.constants import DEG, FT_LBF, GAUSS, RPM, SLUG_FT2
 from spacecraft_sim.initial import initial_state, orbit_elements
 
@@ -25,11 +26,11 @@ def arrs_dict():
 
 def test_arrs_scenario_converts_the_papers_units():
     s = sc.load(ARRS)
-    assert s.spacecraft["inertia"][1, 1] == pytest.approx(65 * SLUG_FT2, rel=1e-12)
-    assert s.torques["residual_magnetic"]["moment"][0] == pytest.approx(5.170856e-6 * FT_LBF / GAUSS, rel=1e-12)
-    assert s.torques["eddy_current"]["k"] == pytest.approx(6.226e-6 * FT_LBF / GAUSS**2, rel=1e-12)
-    assert s.orbit["inclination"] == pytest.approx(97.38 * DEG)
-    assert s.spacecraft["initial"]["spin_rate"] == pytest.approx(3 * RPM)
+    assert s.spacecraft.inertia[1, 1] == pytest.approx(65 * SLUG_FT2, rel=1e-12)
+    assert s.torques["residual_magnetic"].moment[0] == pytest.approx(5.170856e-6 * FT_LBF / GAUSS, rel=1e-12)
+    assert s.torques["eddy_current"].k == pytest.approx(6.226e-6 * FT_LBF / GAUSS**2, rel=1e-12)
+    assert s.orbit.inclination == pytest.approx(97.38 * DEG)
+    assert s.spacecraft.initial.spin_rate == pytest.approx(3 * RPM)
     assert s.steps == 45 and s.step_ns == 60_000_000_000  # 45 windows of 60 s
     assert s.integration_step_ns == 100_000_000 and s.steps * s.integration_substeps == 27000
 
@@ -39,11 +40,11 @@ def test_arrs_initial_attitude_has_the_papers_tilt_and_cone():
     q0, w0 = initial_state(s)
     from spacecraft_sim.orbit import elements_to_state
 
-    r, v = elements_to_state(orbit_elements(s.orbit), s.orbit["gravitational_parameter"])
+    r, v = elements_to_state(orbit_elements(s.orbit), s.orbit.gravitational_parameter)
     n = np.cross(r, v) / np.linalg.norm(np.cross(r, v))
     spin_axis = quat.rotate(q0, [0, 1, 0])
     assert np.degrees(np.arccos(spin_axis @ n)) == pytest.approx(7.5, abs=1e-9)
-    inertia = s.spacecraft["inertia"]
+    inertia = s.spacecraft.inertia
     h_body = inertia @ w0
     cone = np.degrees(np.arccos(h_body[1] / np.linalg.norm(h_body)))
     assert cone == pytest.approx(0.61, abs=1e-9)
@@ -177,7 +178,7 @@ def test_a_surface_size_must_be_a_length(written, ok):
     data = mutate("spacecraft.surfaces", surfaces)
     if ok:
         s = sc.from_dict(data)
-        assert s.spacecraft["surfaces"]["parts"][0]["radius"] == pytest.approx(0.8, rel=1e-12)
+        assert s.spacecraft.surfaces.parts[0].radius == pytest.approx(0.8, rel=1e-12)
     else:
         with pytest.raises(sc.ScenarioError) as info:
             sc.from_dict(data)
@@ -191,7 +192,8 @@ def test_named_sections_keep_the_order_written():
     d["torques"] = {"gravity_gradient": None, "eddy_current": {"k": "1e-6 ft-lb-s/G^2"}}
     d["sensors"] = {"gyro": {"rate": "1/60 Hz"}, "magnetometer": {"rate": "1/60 Hz"}}
     s = sc.from_dict(d)
-    assert list(s.torques) == ["gravity_gradient", "eddy_current"] and s.torques["gravity_gradient"] == {}
+    assert list(s.torques) == ["gravity_gradient", "eddy_current"]
+    assert s.torques["gravity_gradient"] == sm.GravityGradient()  # a name given with no value: an empty section
     assert list(s.sensors) == ["gyro", "magnetometer"]
     assert s.model is not None and s.model.sensors.gyro.rate == pytest.approx(1 / 60)
 

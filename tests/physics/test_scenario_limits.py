@@ -128,9 +128,9 @@ def test_the_shipped_scenarios_are_well_inside_the_limits():
             continue
         s = sc.load(path)
         h = s.step / s.integration_substeps
-        spin = ((s.spacecraft.get("initial") or {}).get("spin_rate") or 0.0)
+        spin = s.spacecraft.initial.spin_rate if s.spacecraft.initial is not None else 0.0
         assert abs(spin) * h < limits.MAX_TURN_PER_STEP / 2, path.name
-        d = {"orbit": s.orbit, "spacecraft": s.spacecraft, "torques": s.torques, "environment": s.environment}
-        i_min = np.linalg.eigvalsh(s.spacecraft["inertia"])[0]
+        d = s.model.to_plain()  # the plain tree the loader's limits read
+        i_min = np.linalg.eigvalsh(s.spacecraft.inertia)[0]
         kick = sum(limits._largest_torques(d, spin).values()) / i_min * h * h
         assert kick < limits.MAX_KICK_PER_STEP / 2, path.name

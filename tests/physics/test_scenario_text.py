@@ -171,7 +171,7 @@ def test_yaml_merge_keys_are_not_duplicates():
 def test_number_hint_only_for_numbers_yaml_reads_as_text():
     s = sc.loads(with_line("eccentricity", "5e-6",
                            ARRS_TEXT.replace("  altitude: 500 km", "  semi_major_axis: 6878 km")))
-    assert s.orbit["eccentricity"] == 5e-6  # a dimensionless quantity may be written so (pint reads it)
+    assert s.orbit.eccentricity == 5e-6  # a dimensionless quantity may be written so (pint reads it)
     with pytest.raises(sc.ScenarioError) as info:
         sc.loads(with_line("moment", "{value: [5e-6, 1.0e+400, 0], unit: ft-lb/gauss}"))
     assert str(info.value) == (
@@ -184,7 +184,7 @@ def test_number_hint_only_for_numbers_yaml_reads_as_text():
                                   "(1.4082e16) ft**(3) / s**(4/2)"])
 def test_ordinary_powers_are_read(text):
     s = sc.loads(with_line("gravitational_parameter", f"'{text}'"))
-    assert s.orbit["gravitational_parameter"] == pytest.approx(sc.load(ARRS).orbit["gravitational_parameter"],
+    assert s.orbit.gravitational_parameter == pytest.approx(sc.load(ARRS).orbit.gravitational_parameter,
                                                                rel=1e-12)
 
 

@@ -91,7 +91,7 @@ def test_torque_free_windows_are_the_per_step_rk4_and_conserve_momentum_and_ener
     run = _run(60.0, "600 s", "0.1 s", sources=())
     per_step = simulate(s, sources=[])
     assert np.max(np.abs(run.q - per_step.q)) < 1e-13  # the same RK4: no torque, nothing held
-    inertia = s.spacecraft["inertia"]
+    inertia = s.spacecraft.inertia
     h = np.array([quat.rotate(q, inertia @ w) for q, w in zip(run.q, run.omega, strict=True)])
     e = np.array([0.5 * w @ inertia @ w for w in run.omega])
     assert np.max(np.abs(h - h[0])) < 3e-11 * np.linalg.norm(h[0])  # RK4 at 0.1 s: 1.0e-11
