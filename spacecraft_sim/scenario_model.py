@@ -13,7 +13,7 @@ from pydantic import Field, model_validator
 
 from .constants import MU_EARTH, R_EARTH, SOLAR_CONSTANT
 from .scenario_estimator import Estimator
-from .schema import CHOICE, FLAG, TEXT, Arr, Int, Q, ScenarioError, Section, run_check
+from .schema import CHOICE, FLAG, TEXT, Arr, Int, NamedSection, Q, ScenarioError, Section, run_check
 from .surfaces.spec import Surfaces
 
 # Physical ranges of the quantities without a natural bound (each far beyond any craft the
@@ -219,8 +219,7 @@ class MagneticActuator(Section):
     latency_steps: Annotated[int, Int(0, 1000)] = 0
 
 
-class Torques(Section):
-    named = True
+class Torques(NamedSection):
     residual_magnetic: ResidualMagnetic | None = None
     eddy_current: EddyCurrent | None = None
     gravity_gradient: GravityGradient | None = None
@@ -290,8 +289,7 @@ class StarMapper(Section):
     earth_margin: Annotated[float, Q("angle", lo=0.0, hi=math.pi / 2, display="deg")] | None = None  # around the disk
 
 
-class Sensors(Section):
-    named = True
+class Sensors(NamedSection):
     magnetometer: Magnetometer | None = None
     horizon: Horizon | None = None
     spinner_horizon: SpinnerHorizon | None = None

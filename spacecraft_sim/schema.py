@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 import typing
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, ItemsView, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar, NoReturn, TypeVar
 
@@ -255,10 +255,12 @@ def _join(path: str, key: str) -> str:
 
 
 class Section(BaseModel):
-    """A mapping with known keys (the model's fields); ``None`` reads as an empty mapping.
+    """A section of a scenario file: written as a mapping with known keys (the model's fields; ``None``
+    reads as an empty mapping), read as typed attributes (``scenario.spacecraft.inertia``).
 
-    ``named``: a mapping from names to sections, only the names given present (torque sources,
-    sensors): its fields are all optional, and a name given with no value is an empty section."""
+    ``named`` (:class:`NamedSection`): a mapping from names to sections, only the names given present
+    (torque sources, sensors): its fields are all optional, and a name given with no value is an
+    empty section."""
 
     model_config = ConfigDict(extra="forbid", frozen=True, arbitrary_types_allowed=True,
                               hide_input_in_errors=True)
@@ -299,22 +301,31 @@ class Section(BaseModel):
 
     __hash__ = None  # type: ignore[assignment]  # arrays inside
 
-    # --- a named section reads as a mapping from the names given to their typed sections ---------
+    def to_plain(self) -> dict[str, Any]:
+        """The section as a plain SI mapping (nested sections too; a named section: the names given,
+        in the order given): what a node parameter or a JSON text is made of."""
+        if self.named:
+            keys = [*self._order, *(k for k in type(self).model_fields if k not in self._order)]
+            return {k: as_plain(getattr(self, k)) for k in keys if getattr(self, k) is not None}
+        return {key: as_plain(getattr(self, key)) for key in type(self).model_fields}
+
+
+class NamedSection(Section):
+    """A named section (torque sources, sensors): a mapping from the names given, in the order
+    given, to their typed sections (``for name in s.torques``, ``s.torques["eddy_current"].k``)."""
+
+    named: ClassVar[bool] = True
+
     def given(self) -> dict[str, Section]:
-        """A named section's entries, the names given in the order given (torque sources, sensors)."""
-        if not self.named:  # TRANSITIONAL (mapping reads of a section with fields)
-            _compat_use(self, "mapping")
-            return {k: getattr(self, k) for k in type(self).model_fields}
+        """The entries given, in the order given."""
         keys = [*self._order, *(k for k in type(self).model_fields if k not in self._order)]
         return {k: getattr(self, k) for k in keys if getattr(self, k) is not None}
 
     def __contains__(self, name: object) -> bool:
         return isinstance(name, str) and name in self.given()
 
-    def __iter__(self) -> Any:  # a named section: its names (pydantic's (field, value) pairs otherwise)
-        if self.named:
-            return iter(self.given())
-        return super().__iter__()
+    def __iter__(self) -> Iterator[str]:  # type: ignore[override]  # the names, as a mapping's keys
+        return iter(self.given())
 
     def __len__(self) -> int:
         return len(self.given())
@@ -322,30 +333,17 @@ class Section(BaseModel):
     def names(self) -> list[str]:
         return list(self.given())
 
-    def items(self) -> Any:
+    def items(self) -> ItemsView[str, Section]:
         return self.given().items()
 
-    def __getitem__(self, name: str) -> Any:
-        if self.named:
-            try:
-                return self.given()[name]
-            except KeyError:
-                raise KeyError(f"{name!r} is not given (given: {', '.join(self.given()) or 'none'})") from None
-        return _compat_item(self, name)
+    def __getitem__(self, name: str) -> Section:
+        try:
+            return self.given()[name]
+        except KeyError:
+            raise KeyError(f"{name!r} is not given (given: {', '.join(self.given()) or 'none'})") from None
 
-    def get(self, name: str, default: Any = None) -> Any:
-        if self.named:
-            return self.given().get(name, default)
-        _compat_use(self, f"get({name!r})")
-        return getattr(self, name) if name in type(self).model_fields else default
-
-    def to_plain(self) -> dict[str, Any]:
-        """The section as the mapping downstream code reads (SI; a named section: the names given,
-        in the order given)."""
-        if self.named:
-            keys = [*self._order, *(k for k in type(self).model_fields if k not in self._order)]
-            return {k: as_plain(getattr(self, k)) for k in keys if getattr(self, k) is not None}
-        return {key: as_plain(getattr(self, key)) for key in type(self).model_fields}
+    def get(self, name: str, default: Section | None = None) -> Section | None:
+        return self.given().get(name, default)
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -354,21 +352,6 @@ def _same(a: Any, b: Any) -> bool:
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
         return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
     return bool(a == b)
-
-
-def _compat_use(section: Section, how: str) -> None:
-    import os
-
-    if os.environ.get("SPACECRAFT_SIM_STRICT_SECTIONS"):
-        raise TypeError(f"TRANSITIONAL mapping read {how} of {type(section).__name__}: read the attribute")
-
-
-def _compat_item(section: Section, key: str) -> Any:
-    """TRANSITIONAL: ``section["field"]`` on a section with fields (the readers move to attributes)."""
-    _compat_use(section, f"[{key!r}]")
-    if key not in type(section).model_fields:
-        raise KeyError(key)
-    return getattr(section, key)
 
 
 def as_plain(value: Any) -> Any:
@@ -449,6 +432,7 @@ __all__ = [
     "Arr",
     "Int",
     "Items",
+    "NamedSection",
     "Q",
     "Quantity",
     "ScenarioError",
