@@ -169,6 +169,17 @@ def _rotate_about(axis: Array, angle: float, v: Array) -> Array:
     return v * c + cross(axis, v) * s + axis * float(axis @ v) * (1.0 - c)
 
 
+def _headroom(lim: Array, m: Array, part: Array) -> float:
+    """The scale ``alpha = min_i (lim_i - |m_i|) / |part_i|`` (at most 1, at least 0) that fits
+    ``alpha part`` into the head-room ``m`` leaves on every axis."""
+    alpha = 1.0
+    for i in range(3):
+        r = abs(float(part[i]))
+        if r > 0.0:
+            alpha = min(alpha, max(0.0, lim[i] - abs(float(m[i]))) / r)
+    return alpha
+
+
 class _ControllerBase:
     """Spin-speed control, nutation damping, mode logic, saturation: shared by both controllers."""
 
@@ -196,6 +207,10 @@ class _ControllerBase:
         )
         # delay from the measurement stamp to the middle of the interval the command acts over
         self.delay = (1.5 + params.latency_steps) * params.control_step
+        self._init_state()
+
+    def _init_state(self) -> None:
+        """The state a controller adds to the shared pieces (called last by ``__init__``)."""
 
     # --- pieces ----------------------------------------------------------------------------
     def _predict_body(self, b_body: Array, omega: Array) -> tuple[Array, Array, float]:
@@ -245,11 +260,7 @@ class _ControllerBase:
         ``m_first`` by saturating an axis the other way."""
         lim = self.actuator.limit
         m1 = self.actuator.saturate(m_first)
-        alpha = 1.0
-        for i in range(3):
-            r = abs(float(m_rest[i]))
-            if r > 0.0:
-                alpha = min(alpha, max(0.0, lim[i] - abs(float(m1[i]))) / r)
+        alpha = _headroom(lim, m1, m_rest)
         m_sat = self.actuator.saturate(m1 + alpha * m_rest)
         self.last = {"mode": mode, "m_unsaturated": m_first + m_rest, "m": m_sat, "scale": alpha}
         self.last.update(extra)
@@ -264,11 +275,7 @@ class _ControllerBase:
         m = self.actuator.saturate(m_nut)
         alphas = []
         for part in (m_spin, m_point):
-            alpha = 1.0
-            for i in range(3):
-                r = abs(float(part[i]))
-                if r > 0.0:
-                    alpha = min(alpha, max(0.0, lim[i] - abs(float(m[i]))) / r)
+            alpha = _headroom(lim, m, part)
             m = self.actuator.saturate(m + alpha * part)
             alphas.append(alpha)
         self.last = {"mode": mode, "m_unsaturated": m_nut + m_spin + m_point, "m": m, "scale": alphas[1]}
@@ -299,23 +306,15 @@ class SpinnerMagneticController(_ControllerBase):
     horizon ``T_h``; applied as a receding-horizon law.
     """
 
-    def __init__(
-        self,
-        params: ControllerParams,
-        elements: KeplerElements,
-        reference_field: FieldFn,
-        *,
-        mu: float = MU_EARTH,
-        t0: float = 0.0,
-    ) -> None:
-        super().__init__(params, elements, reference_field, mu=mu, t0=t0)
+    def _init_state(self) -> None:
+        params = self.p
         self.horizon = params.pointing_horizon or self.period
         self.kf: SpinAxisKalmanFilter | None = None
         # orbit-frame torque intents in flight (latency convention): the one popped at step k acted
         # over [t_{k-1}, t_k)
         self._torques: deque = deque(np.zeros(3) for _ in range(params.latency_steps + 2))
         self._h_last = params.axial_inertia * params.nominal_spin_rate
-        self.large = LargeAngleMode(params, t0)  # acquisition.py: runs throughout, points at large angles
+        self.large = LargeAngleMode(params, self.t0)  # acquisition.py: runs throughout, points at large angles
 
     def _init_filter(self, t: float, roll: float | None) -> None:
         p = self.p
@@ -450,16 +449,7 @@ class SimpleMagneticController(_ControllerBase):
     controller.  Measurements used: roll samples, magnetometer (spin and nutation laws), body rates.
     """
 
-    def __init__(
-        self,
-        params: ControllerParams,
-        elements: KeplerElements,
-        reference_field: FieldFn,
-        *,
-        mu: float = MU_EARTH,
-        t0: float = 0.0,
-    ) -> None:
-        super().__init__(params, elements, reference_field, mu=mu, t0=t0)
+    def _init_state(self) -> None:
         self._roll_held: float | None = None
 
     def step(self, t: float, measurements: Mapping[str, Any]) -> Array:
