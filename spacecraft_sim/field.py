@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import functools
+from collections.abc import Callable
 
 import numpy as np
 import ppigrf
@@ -154,14 +155,27 @@ def igrf_field_eci(
     computed with :func:`~spacecraft_sim.frames.eci_to_ecef_matrix` (interpolated path) unless
     given as ``eci_to_ecef`` ((N, 3, 3) or (3, 3)).
     """
+    return _eci_from_ecef(
+        lambda r, tt, ep: igrf_field_ecef(r, tt, ep, max_degree=max_degree), r_eci, t, epoch, eci_to_ecef
+    )
+
+
+def _eci_from_ecef(
+    field_ecef: Callable[[Array, Array, Epoch], Array],
+    r_eci: ArrayLike,
+    t: ArrayLike,
+    epoch: Epoch | str,
+    eci_to_ecef: ArrayLike | None,
+) -> Array:
+    """An ecef field model ``field_ecef(r_ecef (N, 3), t (N,), epoch)`` read in eci: positions rotated
+    into ecef, the field rotated back (matrices as in :func:`igrf_field_eci`); (3,) for one position."""
     epoch = parse_epoch(epoch)
     r = np.asarray(r_eci, dtype=float)
     single = r.ndim == 1
     r2 = np.atleast_2d(r)
     tt = np.broadcast_to(np.asarray(t, dtype=float), (r2.shape[0],))
     m = eci_to_ecef_matrix(epoch, tt, exact=False) if eci_to_ecef is None else np.asarray(eci_to_ecef)
-    b_ecef = igrf_field_ecef(_rotate(m, r2), tt, epoch, max_degree=max_degree)
-    b = _rotate(m, b_ecef, transpose=True)
+    b = _rotate(m, field_ecef(_rotate(m, r2), tt, epoch), transpose=True)
     return b[0] if single else b
 
 
@@ -230,11 +244,4 @@ def dipole_field_eci(
     The tilted dipole co-rotates with the Earth, so positions are rotated into ecef (matrices as in
     :func:`igrf_field_eci`); the centred dipole is axial about ecef z (the CIP, not eci Z).
     """
-    epoch = parse_epoch(epoch)
-    r = np.asarray(r_eci, dtype=float)
-    single = r.ndim == 1
-    r2 = np.atleast_2d(r)
-    tt = np.broadcast_to(np.asarray(t, dtype=float), (r2.shape[0],))
-    m = eci_to_ecef_matrix(epoch, tt, exact=False) if eci_to_ecef is None else np.asarray(eci_to_ecef)
-    b = _rotate(m, dipole_field_ecef(_rotate(m, r2), tt, epoch, kind), transpose=True)
-    return b[0] if single else b
+    return _eci_from_ecef(lambda r, tt, ep: dipole_field_ecef(r, tt, ep, kind), r_eci, t, epoch, eci_to_ecef)

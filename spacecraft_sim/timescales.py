@@ -15,7 +15,9 @@ for TDB.
 from __future__ import annotations
 
 import datetime as _dt
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import erfa
 import numpy as np
@@ -54,12 +56,7 @@ class Epoch:
 
     def jd_utc(self, t: ArrayLike = 0.0) -> JD:
         """Two-part UTC Julian date at ``t`` (SI) seconds after the epoch (``erfa.taiutc``)."""
-        tai1, tai2 = self.jd_tai(t)
-        if np.ndim(tai2) == 0:
-            u1, u2 = erfa.taiutc(tai1, float(tai2))
-            return float(u1), float(u2)
-        u1, u2 = erfa.taiutc(tai1, tai2)
-        return u1, u2
+        return self._from_tai(erfa.taiutc, t)
 
     def jd_ut1(self, t: ArrayLike = 0.0) -> JD:
         """Two-part UT1 Julian date; **UT1 = UTC** in this project."""
@@ -67,12 +64,16 @@ class Epoch:
 
     def jd_tt(self, t: ArrayLike = 0.0) -> JD:
         """Two-part TT Julian date (``erfa.taitt``: TT = TAI + 32.184 s)."""
+        return self._from_tai(erfa.taitt, t)
+
+    def _from_tai(self, convert: Callable[[Any, Any], tuple[Any, Any]], t: ArrayLike) -> JD:
+        """The two-part TAI date at ``t`` through the erfa ``convert`` (floats for a scalar ``t``)."""
         tai1, tai2 = self.jd_tai(t)
         if np.ndim(tai2) == 0:
-            t1, t2 = erfa.taitt(tai1, float(tai2))
-            return float(t1), float(t2)
-        t1, t2 = erfa.taitt(tai1, tai2)
-        return t1, t2
+            a, b = convert(tai1, float(tai2))
+            return float(a), float(b)
+        a, b = convert(tai1, tai2)
+        return a, b
 
     # --- calendar ------------------------------------------------------------------------------
 
