@@ -33,6 +33,7 @@ import yaml
 __all__ = [
     "DURATION_INFINITE",
     "DURATION_UNSPECIFIED",
+    "QOS_PROFILE_KEYS",
     "dump_yaml_cpp",
     "normalize_qos_profile",
     "qos_profile_dict",
@@ -80,6 +81,20 @@ def _duration(value: Any, what: str) -> dict[str, int]:
     return {"sec": sec, "nsec": nsec}
 
 
+QOS_PROFILE_KEYS = (
+    "history",
+    "depth",
+    "reliability",
+    "durability",
+    "deadline",
+    "lifespan",
+    "liveliness",
+    "liveliness_lease_duration",
+    "avoid_ros_namespace_conventions",
+)
+"""The keys of an offered QoS profile, in the order rosbag2 Jazzy writes them (:func:`qos_profile_dict`)."""
+
+
 def qos_profile_dict(
     reliability: str | int = "reliable",
     durability: str | int = "transient_local",
@@ -117,30 +132,10 @@ def qos_profile_dict(
 
 def normalize_qos_profile(profile: Mapping[str, Any]) -> dict[str, Any]:
     """Validate a profile dict (v8 integers or v9 names) and return it in v9 form and key order."""
-    missing = {
-        "history",
-        "depth",
-        "reliability",
-        "durability",
-        "deadline",
-        "lifespan",
-        "liveliness",
-        "liveliness_lease_duration",
-        "avoid_ros_namespace_conventions",
-    } - set(profile)
+    missing = set(QOS_PROFILE_KEYS) - set(profile)
     if missing:
         raise ValueError(f"QoS profile lacks {sorted(missing)}: {dict(profile)!r}")
-    return qos_profile_dict(
-        reliability=profile["reliability"],
-        durability=profile["durability"],
-        history=profile["history"],
-        depth=profile["depth"],
-        deadline=profile["deadline"],
-        lifespan=profile["lifespan"],
-        liveliness=profile["liveliness"],
-        liveliness_lease_duration=profile["liveliness_lease_duration"],
-        avoid_ros_namespace_conventions=profile["avoid_ros_namespace_conventions"],
-    )
+    return qos_profile_dict(**{key: profile[key] for key in QOS_PROFILE_KEYS})
 
 
 def serialize_qos_profiles(profiles: Sequence[Mapping[str, Any]] | None) -> str:
@@ -178,25 +173,17 @@ def _is_valid_plain_scalar(s: str) -> bool:
     return True
 
 
+_ESCAPES = {'"': '\\"', "\\": "\\\\", "\n": "\\n", "\t": "\\t", "\r": "\\r", "\b": "\\b", "\f": "\\f"}
+"""yaml-cpp's two-character escapes in a double-quoted scalar."""
+
+
 def _double_quoted(s: str) -> str:
     """yaml-cpp ``WriteDoubleQuotedString`` (default escaping: non-ASCII kept as UTF-8)."""
     out = ['"']
     for ch in s:
         cp = ord(ch)
-        if ch == '"':
-            out.append('\\"')
-        elif ch == "\\":
-            out.append("\\\\")
-        elif ch == "\n":
-            out.append("\\n")
-        elif ch == "\t":
-            out.append("\\t")
-        elif ch == "\r":
-            out.append("\\r")
-        elif ch == "\b":
-            out.append("\\b")
-        elif ch == "\f":
-            out.append("\\f")
+        if ch in _ESCAPES:
+            out.append(_ESCAPES[ch])
         elif cp < 0x20 or 0x80 <= cp <= 0xA0:
             out.append(f"\\x{cp:02x}")
         elif cp == 0xFEFF:

@@ -9,34 +9,18 @@ from rosbags.interfaces import QosDurability, QosHistory, QosLiveliness, QosReli
 from rosbags.rosbag2.metadata import parse_qos
 
 from spacecraft_sim.bag.qos import dump_yaml_cpp, qos_profile_dict, serialize_qos_profiles
+from tests.support.rosbag2 import rosbags_v9_profile
 
 INF = {"sec": 9223372036, "nsec": 854775807}
 
 
 def test_profile_dict_defaults_and_order() -> None:
+    """The defaults and the key order against rosbags' own v9 writer (an independent library)."""
     p = qos_profile_dict(depth=7)
-    assert p == {
-        "history": "keep_last",
-        "depth": 7,
-        "reliability": "reliable",
-        "durability": "transient_local",
-        "deadline": INF,
-        "lifespan": INF,
-        "liveliness": "automatic",
-        "liveliness_lease_duration": INF,
-        "avoid_ros_namespace_conventions": False,
-    }
-    assert list(p) == [
-        "history",
-        "depth",
-        "reliability",
-        "durability",
-        "deadline",
-        "lifespan",
-        "liveliness",
-        "liveliness_lease_duration",
-        "avoid_ros_namespace_conventions",
-    ]
+    want = rosbags_v9_profile(depth=7)
+    assert p == want
+    assert list(p) == list(want)
+    assert want["deadline"] == INF
 
 
 def test_policy_names_are_rmw_names() -> None:

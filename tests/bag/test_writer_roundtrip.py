@@ -23,6 +23,7 @@ from spacecraft_sim.bag import (
     qos_profile_dict,
     read_messages,
 )
+from tests.support.rosbag2 import rosbags_v9_profile
 
 from .conftest import assert_same, rosbags_rihs01
 
@@ -107,17 +108,7 @@ def test_rosbag2_reader_metadata(tmp_path: Path, messages) -> None:
         assert tm["serialization_format"] == "cdr"
         assert tm["type_description_hash"] == rosbags_rihs01(tm["type"])
         assert isinstance(tm["offered_qos_profiles"], list)  # v9: a sequence, not a string
-        assert list(tm["offered_qos_profiles"][0]) == [
-            "history",
-            "depth",
-            "reliability",
-            "durability",
-            "deadline",
-            "lifespan",
-            "liveliness",
-            "liveliness_lease_duration",
-            "avoid_ros_namespace_conventions",
-        ]
+        assert list(tm["offered_qos_profiles"][0]) == list(rosbags_v9_profile())  # rosbags' key order
 
     with Rosbag2Reader(bag) as reader:
         assert reader.message_count == len(messages)
