@@ -8,6 +8,7 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
+from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
@@ -63,6 +64,15 @@ def quat_from_msg(q: Any) -> np.ndarray:
 def set_quat(target: Any, q: Iterable[float]) -> None:
     w, x, y, z = (float(a) for a in q)
     target.w, target.x, target.y, target.z = w, x, y, z
+
+
+def body_wrench(t_ns: int, torque: Iterable[float]) -> WrenchStamped:
+    """A ``/torque/<source>`` message: the torque (N m, body axes) stamped ``t_ns``."""
+    out = WrenchStamped()
+    set_stamp(out.header.stamp, t_ns)
+    out.header.frame_id = contract.BODY
+    set_vec(out.wrench.torque, torque)
+    return out
 
 
 def message_class(type_name: str) -> type:
@@ -134,9 +144,9 @@ class PlantBase(SimNode):
     and its ``t = 0`` sample arrives once it does.
 
     A plant that steps one library stepper (``self.plant``: ``advance``, ``k``, ``t_ns``) once a
-    step's inputs are in -- the tether's, the Agena's -- needs only :meth:`inputs_ready`,
-    :meth:`advance` and :meth:`publish_state`: :meth:`begin`, :meth:`on_tick` and
-    :meth:`try_advance` are the lock-step loop (end of run, recorder hold, non-finite state)."""
+    step's inputs are in -- the per-step ``plant``, the tether's, the Agena's -- needs only
+    :meth:`inputs_ready`, :meth:`advance` and :meth:`publish_state`: :meth:`begin`, :meth:`on_tick`
+    and :meth:`try_advance` are the lock-step loop (end of run, recorder hold, non-finite state)."""
 
     def __init__(self, defaults: dict[str, Any], **kwargs: Any):
         super().__init__("plant", defaults, **kwargs)

@@ -13,7 +13,6 @@ to lose a sample.
 from __future__ import annotations
 
 import sys
-import time
 from typing import Any
 
 import numpy as np
@@ -25,7 +24,7 @@ from spacecraft_sim import contract
 from spacecraft_sim.dynamics import HOLDS
 from spacecraft_sim.plant import HELD_INPUT_SOURCES, HeldDipole, Plant, exchanged_sources, sum_torques
 
-from .common import DATA_QOS, RECORDER_WINDOW, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
+from .common import DATA_QOS, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 
 DEFAULTS: dict[str, Any] = {
@@ -157,34 +156,23 @@ class PlantNode(PlantBase):
     def on_env_probe(self, msg: Odometry) -> None:
         self.env_seen_ns = max(self.env_seen_ns, stamp_ns(msg.header.stamp))
 
-    # --- the step -----------------------------------------------------------------------------
-    def try_advance(self) -> None:
-        while self.started and not self.finished:
-            have = self.torques.get(self.t_ns, {})
-            if len(have) < len(self.sources):
-                return
-            if self.t_ns >= self.end_ns:
-                self.finished = True
-                self.wall_end = time.monotonic()
-                return
-            if self.held_by_recorder(RECORDER_WINDOW * self.step_ns):
-                return
-            held = None
-            if self.held_inputs:
-                if self.t_ns not in self.dipoles or self.t_ns not in self.fields:
-                    return
-                held = HeldDipole(self.dipoles.pop(self.t_ns), self.fields.pop(self.t_ns))
-            total = sum_torques(have, self.sources)
-            self.torques.pop(self.t_ns, None)
-            try:
-                self.plant.advance(total, held)
-            except FloatingPointError as e:
-                self.fail(str(e))
-                return
-            self.k = self.plant.k
-            self.t_ns = self.plant.t_ns
-            self.last_progress = time.monotonic()
-            self.publish_state()
+    # --- the step (PlantBase.try_advance is the loop) ------------------------------------------
+    def inputs_ready(self) -> bool:
+        """Every torque of ``t_ns`` is in, and (with a magnetic actuator) the applied dipole and the
+        field, which the end of the run does not wait for."""
+        if len(self.torques.get(self.t_ns, {})) < len(self.sources):
+            return False
+        return (not self.held_inputs or self.t_ns >= self.end_ns
+                or (self.t_ns in self.dipoles and self.t_ns in self.fields))
+
+    def advance(self) -> None:
+        have = self.torques.get(self.t_ns, {})
+        held = None
+        if self.held_inputs:
+            held = HeldDipole(self.dipoles.pop(self.t_ns), self.fields.pop(self.t_ns))
+        total = sum_torques(have, self.sources)
+        self.torques.pop(self.t_ns, None)
+        self.plant.advance(total, held)
 
     def publish_state(self) -> None:
         self.publish_clock()

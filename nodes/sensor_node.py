@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
-from nav_msgs.msg import Odometry
 from rclpy.duration import Duration
 from sensor_msgs.msg import Imu, MagneticField, PointCloud2, PointField
 from std_msgs.msg import Float64MultiArray
@@ -27,8 +26,8 @@ from spacecraft_sim.sensors.mapper_steps import window_transits
 from spacecraft_sim.sensors.registry import build_sensor, published_vector
 from spacecraft_sim.window import env_at
 
-from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
-from .torque_node import environment_from_messages
+from .common import DATA_QOS, SimNode, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
+from .torque_node import environment_from_messages, subscribe_step_inputs
 from .windows import unpack
 
 TRANSIT = struct.Struct("<dIIf")
@@ -69,12 +68,7 @@ class SensorNode(SimNode):
         if self.param("exchange") == "stages":
             self._windowed()
             return
-        env_topics = tuple(dict.fromkeys(contract.FIELD_TOPIC[f] for f in self.model.needs))  # may be empty
-        self.inputs = StampedInputs((contract.STATE, *env_topics))
-        self.create_subscription(Odometry, contract.STATE, lambda m: self.on_input(contract.STATE, m), DATA_QOS)
-        for topic in env_topics:
-            cls = message_class(contract.ENVIRONMENT_TOPICS[topic])
-            self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
+        self.inputs = subscribe_step_inputs(self, self.model.needs, self.on_input)
 
     # --- the windowed exchange: sample the converged trajectory (msgs_doc/topics/windows.md) ----
     def _windowed(self) -> None:

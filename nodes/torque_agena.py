@@ -25,7 +25,7 @@ from spacecraft_sim import contract
 from spacecraft_sim.agena.simulate import AgenaTorques
 from spacecraft_sim.scenario import load, loads
 
-from .common import DATA_QOS, SimNode, StampedInputs, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
+from .common import DATA_QOS, SimNode, StampedInputs, body_wrench, quat_from_msg, stamp_ns, vec
 
 DEFAULTS: dict[str, Any] = {"scenario": "", "scenario_text": ""}
 INPUTS = {
@@ -59,11 +59,7 @@ class AgenaTorqueNode(SimNode):
             q = (quat_from_msg(msgs[contract.ORBIT_ATTITUDE].pose.pose.orientation)
                  if contract.ORBIT_ATTITUDE in msgs else None)
             dipole = vec(msgs[contract.DIPOLE_COMMAND].vector) if contract.DIPOLE_COMMAND in msgs else None
-            out = WrenchStamped()
-            set_stamp(out.header.stamp, t)
-            out.header.frame_id = contract.BODY
-            set_vec(out.wrench.torque, self.model.torque(t, q, dipole))
-            self.send(self.pub, out)
+            self.send(self.pub, body_wrench(t, self.model.torque(t, q, dipole)))
 
 
 class AerodynamicNode(AgenaTorqueNode):

@@ -8,6 +8,7 @@ the same function the plain loop calls) and publishes ``/torque/<source>``
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from types import SimpleNamespace
 from typing import Any
 
@@ -20,7 +21,7 @@ from spacecraft_sim.constants import MU_EARTH
 from spacecraft_sim.torques import build_source
 from spacecraft_sim.window import TORQUE_COLUMNS, EnvRows, stage_grid
 
-from .common import DATA_QOS, SimNode, StampedInputs, message_class, quat_from_msg, set_stamp, set_vec, stamp_ns, vec
+from .common import DATA_QOS, SimNode, StampedInputs, body_wrench, message_class, quat_from_msg, stamp_ns, vec
 from .windows import pack, unpack
 
 
@@ -43,6 +44,18 @@ def environment_from_messages(msgs: dict[str, Any]) -> SimpleNamespace:
     return env
 
 
+def subscribe_step_inputs(node: SimNode, needs: Iterable[str], on_input: Callable[[str, Any], None]) -> StampedInputs:
+    """The held exchange's inputs of a node that reads one stamp's state and environment (torque and
+    sensor nodes): ``/plant/state`` and the ``/env/*`` topics of the fields ``needs``, each message
+    handed to ``on_input(topic, msg)``; returns the buffer that pairs them by stamp."""
+    env_topics = tuple(dict.fromkeys(contract.FIELD_TOPIC[f] for f in needs))  # may be empty
+    node.create_subscription(Odometry, contract.STATE, lambda m: on_input(contract.STATE, m), DATA_QOS)
+    for topic in env_topics:
+        cls = message_class(contract.ENVIRONMENT_TOPICS[topic])
+        node.create_subscription(cls, topic, lambda m, t=topic: on_input(t, m), DATA_QOS)
+    return StampedInputs((contract.STATE, *env_topics))
+
+
 BASE_PARAMETERS: dict[str, Any] = {"exchange": "held"}
 """Every torque node's parameters besides its source's (``exchange``: held or stages)."""
 
@@ -57,14 +70,9 @@ class TorqueNode(SimNode):
         if self.param("exchange") == "stages":
             self._windowed()
             return
-        env_topics = tuple(dict.fromkeys(contract.FIELD_TOPIC[f] for f in self.model.needs))
         self.topic = contract.torque(self.source)
         self.pub = self.create_publisher(WrenchStamped, self.topic, DATA_QOS)
-        self.inputs = StampedInputs((contract.STATE, *env_topics))
-        self.create_subscription(Odometry, contract.STATE, lambda m: self.on_input(contract.STATE, m), DATA_QOS)
-        for topic in env_topics:
-            cls = message_class(contract.ENVIRONMENT_TOPICS[topic])
-            self.create_subscription(cls, topic, lambda m, t=topic: self.on_input(t, m), DATA_QOS)
+        self.inputs = subscribe_step_inputs(self, self.model.needs, self.on_input)
 
     # --- the windowed exchange (msgs_doc/topics/windows.md) ------------------------------------
     def _windowed(self) -> None:
@@ -120,11 +128,7 @@ class TorqueNode(SimNode):
         omega = vec(state.twist.twist.angular)
         env = environment_from_messages(msgs)
         env.__dict__.update(extra)
-        out = WrenchStamped()
-        set_stamp(out.header.stamp, t_ns)
-        out.header.frame_id = contract.BODY
-        set_vec(out.wrench.torque, self.model.torque(q, omega, env))
-        self.send(self.pub, out)
+        self.send(self.pub, body_wrench(t_ns, self.model.torque(q, omega, env)))
 
 
 # --- the torque nodes that are one model each (started by name: nodes/node.py) ------------------
