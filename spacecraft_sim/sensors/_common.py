@@ -73,6 +73,19 @@ def positive(x: float, name: str) -> float:
     return x
 
 
+def per_axis(x: float | ArrayLike, n: int) -> Array:
+    """A scalar or an ``(n,)`` value as an ``(n,)`` float array of its own (a copy)."""
+    return np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy()
+
+
+def noise_per_axis(x: float | ArrayLike, n: int, name: str = "noise_std") -> Array:
+    """A white-noise standard deviation per axis (:func:`per_axis`), finite and >= 0."""
+    v = per_axis(x, n)
+    if np.any(v < 0.0) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be finite and >= 0, got {v}")
+    return v
+
+
 def misalignment_matrix(rotation_vector: ArrayLike) -> Array:
     """``M`` with ``a_actual = M @ a_nominal`` for a misalignment rotation vector (rad, body)."""
     m = vec3(rotation_vector, "misalignment")

@@ -70,7 +70,9 @@ from ..frames import lvlh_basis
 from ._common import (
     check_rng,
     misalignment_matrix,
+    noise_per_axis,
     non_negative,
+    per_axis,
     positive,
     quat4,
     unit,
@@ -177,10 +179,8 @@ class HorizonSensor:
     ) -> None:
         self.rng = check_rng(rng)
         self.rate_hz = positive(rate_hz, "rate_hz")
-        self.noise_std = np.broadcast_to(np.asarray(noise_std, dtype=float), (2,)).copy()
-        if np.any(self.noise_std < 0.0):
-            raise ValueError("noise_std must be >= 0")
-        self.bias = np.broadcast_to(np.asarray(bias, dtype=float), (2,)).copy()
+        self.noise_std = noise_per_axis(noise_std, 2)
+        self.bias = per_axis(bias, 2)
         self.misalignment = vec3(misalignment, "misalignment")
         self.axes = sensor_axes(boresight, roll_axis)
         self.actual_axes = misalignment_matrix(self.misalignment) @ self.axes

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import quaternion as quat
-from ._common import check_rng, misalignment_matrix, positive, quat4, vec3
+from ._common import check_rng, misalignment_matrix, noise_per_axis, per_axis, positive, quat4, vec3
 
 Array = NDArray[np.float64]
 
@@ -46,10 +46,8 @@ class Magnetometer:
     ) -> None:
         self.rng = check_rng(rng)
         self.rate_hz = positive(rate_hz, "rate_hz")
-        self.noise_std = np.broadcast_to(np.asarray(noise_std, dtype=float), (3,)).copy()
-        if np.any(self.noise_std < 0.0) or not np.all(np.isfinite(self.noise_std)):
-            raise ValueError("noise_std must be finite and >= 0")
-        self.bias = np.broadcast_to(np.asarray(bias, dtype=float), (3,)).copy()
+        self.noise_std = noise_per_axis(noise_std, 3)
+        self.bias = per_axis(bias, 3)
         self.misalignment = vec3(misalignment, "misalignment")
         self._m = misalignment_matrix(self.misalignment)
 
