@@ -11,38 +11,16 @@ import pytest
 from spacecraft_sim import quaternion as quat
 from spacecraft_sim.constants import AU, DEG, R_EARTH, RPM
 from spacecraft_sim.sensors import SunMapper, SunSensor, in_earth_shadow
+from tests.support.spin import closed_form_crossings, spin_attitude
 
-SPIN_AXIS = np.array([0.0, 1.0, 0.0])
 W = 3 * RPM
 PERIOD = 2 * math.pi / W
-
-
-def spin_attitude(q0, w, t):
-    return quat.multiply(q0, quat.from_axis_angle(SPIN_AXIS, w * t))
 
 
 def sun_at_elevation(beta, azimuth=0.7, q0=(1.0, 0.0, 0.0, 0.0)):
     """Sun position (m, eci) at elevation ``beta`` above the body spin plane at attitude ``q0``."""
     body = np.array([math.cos(beta) * math.cos(azimuth), math.sin(beta), -math.cos(beta) * math.sin(azimuth)])
     return AU * quat.rotate(q0, body)
-
-
-def closed_form_crossings(u_eci, q0, w, normal, t_end):
-    """Times in [0, t_end) of ``normal . u_body(t) = 0`` under pure spin (A + B cos + C sin = 0)."""
-    s = SPIN_AXIS
-    u0 = quat.dcm(q0).T @ u_eci
-    u_par = (u0 @ s) * s
-    a, b, c = normal @ u_par, normal @ (u0 - u_par), -normal @ np.cross(s, u0)
-    rr = math.hypot(b, c)
-    if abs(a) >= rr:
-        return []
-    delta, half = math.atan2(c, b), math.acos(-a / rr)
-    return sorted(
-        t
-        for base in (delta - half, delta + half)
-        for k in range(-3, 6)
-        if 0.0 <= (t := (base + 2 * math.pi * k) / w) < t_end
-    )
 
 
 def run(mapper, q0, sun, dt, t_end, method="ideal", **kw):
