@@ -133,6 +133,11 @@ class SimNode(Node):
             self.get_logger().error(message)
 
 
+def rigid_body(param: Any) -> tuple[np.ndarray, Any, Any]:
+    """A rigid-body plant's ``inertia`` (3, 3), ``q0`` and ``omega0`` from its parameters."""
+    return np.array(param("inertia"), dtype=float).reshape(3, 3), param("q0"), param("omega0")
+
+
 class PlantBase(SimNode):
     """What every plant node shares (the per-step ``plant``, the windowed ``plant_windowed``, the
     tether's and the Agena's): start-up waits at most ``startup_timeout`` for every consumer and
@@ -205,6 +210,18 @@ class PlantBase(SimNode):
 
     def waiting_for(self) -> list[str]:
         raise NotImplementedError
+
+    @staticmethod
+    def fewer_subscribers(pub: Any, wanted: int, topic: str, note: str = "") -> list[str]:
+        """Start-up: what ``pub`` still lacks of ``wanted`` subscribers to ``topic`` (nothing, or one line)."""
+        n = pub.get_subscription_count()
+        return [f"{wanted - n} more subscriber(s) to {topic}{note}"] if n < wanted else []
+
+    @staticmethod
+    def silent_torques(subs: dict[str, Any], topic_of: Any) -> list[str]:
+        """Start-up: the torque sources (``subs``: source -> subscription) without a publisher yet."""
+        return [f"a publisher of {topic_of(s)} (node torque_{s})" for s, sub in subs.items()
+                if sub.get_publisher_count() < 1]
 
     def begin(self) -> None:
         """Stepping starts: the state of ``t = 0`` goes out."""

@@ -24,7 +24,7 @@ from spacecraft_sim import contract
 from spacecraft_sim.dynamics import HOLDS
 from spacecraft_sim.plant import HELD_INPUT_SOURCES, HeldDipole, Plant, exchanged_sources, sum_torques
 
-from .common import DATA_QOS, PlantBase, set_quat, set_stamp, set_vec, stamp_ns, vec
+from .common import DATA_QOS, PlantBase, rigid_body, set_quat, set_stamp, set_vec, stamp_ns, vec
 from .main import run_node
 
 DEFAULTS: dict[str, Any] = {
@@ -55,8 +55,7 @@ class PlantNode(PlantBase):
         hold = p("torque_hold")
         if hold not in HOLDS:
             raise ValueError(f"parameter torque_hold: {hold!r} is not one of {HOLDS}")
-        self.plant = Plant(np.array(p("inertia"), dtype=float).reshape(3, 3), p("q0"), p("omega0"), self.step_ns,
-                           int(p("substeps")), hold)
+        self.plant = Plant(*rigid_body(p), self.step_ns, int(p("substeps")), hold)
         all_sources = sorted(s for s in p("torque_sources") if s)
         self.sources = exchanged_sources(all_sources)
         self.held_inputs = [s for s in all_sources if s in HELD_INPUT_SOURCES]
@@ -92,12 +91,8 @@ class PlantNode(PlantBase):
         missing = []
         if self.clock_pub.get_subscription_count() < self.min_clock_subs:
             missing.append(f"a subscriber to {contract.CLOCK} (the environment node)")
-        if self.state_pub.get_subscription_count() < self.min_state_subs:
-            n = self.state_pub.get_subscription_count()
-            missing.append(f"{self.min_state_subs - n} more subscriber(s) to {contract.STATE}")
-        for source, sub in self.torque_subs.items():
-            if sub.get_publisher_count() < 1:
-                missing.append(f"a publisher of {contract.torque(source)} (node torque_{source})")
+        missing += self.fewer_subscribers(self.state_pub, self.min_state_subs, contract.STATE)
+        missing += self.silent_torques(self.torque_subs, contract.torque)
         if self.held_inputs:
             if self.dipole_sub.get_publisher_count() < 1:
                 missing.append(f"a publisher of {contract.APPLIED_DIPOLE} (node torque_magnetic_actuator)")

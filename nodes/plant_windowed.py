@@ -23,7 +23,7 @@ from std_msgs.msg import Float64MultiArray
 from spacecraft_sim import contract
 from spacecraft_sim.window import STAGE_COLUMNS, WindowedPlant
 
-from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class
+from .common import DATA_QOS, RECORDER_WINDOWS, PlantBase, message_class, rigid_body
 from .main import run_node
 from .windows import pack, unpack
 
@@ -54,8 +54,7 @@ class WindowedPlantNode(PlantBase):
         p = self.param
         self.h_ns = int(p("integration_step_ns"))
         self.total = int(p("total_steps"))
-        self.plant = WindowedPlant(np.array(p("inertia"), dtype=float).reshape(3, 3), p("q0"), p("omega0"), self.h_ns,
-                                   int(p("window_steps")), float(p("tolerance")))
+        self.plant = WindowedPlant(*rigid_body(p), self.h_ns, int(p("window_steps")), float(p("tolerance")))
         self.sources = sorted(s for s in p("torque_sources") if s)
         self.min_stage_subs = int(p("min_stage_subscribers"))
         self.stages_pub = self.create_publisher(Float64MultiArray, contract.PLANT_STAGES, DATA_QOS)
@@ -78,17 +77,10 @@ class WindowedPlantNode(PlantBase):
 
     # --- start-up and liveness ---------------------------------------------------------------
     def waiting_for(self) -> list[str]:
-        missing = []
-        if self.stages_pub.get_subscription_count() < self.min_stage_subs:
-            n = self.stages_pub.get_subscription_count()
-            missing.append(f"{self.min_stage_subs - n} more subscriber(s) to {contract.PLANT_STAGES}")
-        for source, sub in self.torque_subs.items():
-            if sub.get_publisher_count() < 1:
-                missing.append(f"a publisher of {contract.torque_stages(source)} (node torque_{source})")
-        n = self.trajectory_pub.get_subscription_count()
-        if n < self.min_trajectory_subs:
-            missing.append(f"{self.min_trajectory_subs - n} more subscriber(s) to {contract.PLANT_TRAJECTORY} "
-                           "(the sensors)")
+        missing = self.fewer_subscribers(self.stages_pub, self.min_stage_subs, contract.PLANT_STAGES)
+        missing += self.silent_torques(self.torque_subs, contract.torque_stages)
+        missing += self.fewer_subscribers(self.trajectory_pub, self.min_trajectory_subs, contract.PLANT_TRAJECTORY,
+                                          " (the sensors)")
         for name, sub in self.publisher_probes.items():
             if sub.get_publisher_count() < 1:
                 missing.append(f"a publisher of {name}")
