@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .summary import numeric_parameter
+from .results import numeric_parameter
 
 
 def _safe(name: str) -> str:

@@ -19,6 +19,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 META = ("sample", "status", "attempts", "mode", "engine", "worker", "wall_s", "error")
 OK, FAILED = "ok", "failed"
 
@@ -31,6 +33,17 @@ def columns(spec: Any) -> list[str]:
     from .quantities import quantity_names
 
     return [*META, *(p.name for p in spec.parameters), *quantity_names(spec)]
+
+
+def numeric_parameter(series: Any) -> np.ndarray:
+    """A parameter column as numbers (choice texts as their option index, in order of appearance)."""
+    import pandas as pd
+
+    s = pd.Series(series)
+    if pd.api.types.is_numeric_dtype(s):
+        return s.to_numpy(dtype=float)
+    codes, _ = pd.factorize(s)
+    return codes.astype(float)
 
 
 def _cell(v: Any) -> str:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .quantities import paper_value, quantity_names
-from .results import OK
+from .results import OK, numeric_parameter
 
 PERCENTILES = (2.5, 50.0, 97.5)
 
@@ -80,17 +80,6 @@ def fraction(name: str, criterion: Any, values: Any) -> Fraction:
     k, n = int(ok.sum()), int(ok.size)
     ci = binomtest(k, n).proportion_ci(0.95) if n else None
     return Fraction(name, criterion.describe(), k, n, (ci.low, ci.high) if ci else (math.nan, math.nan))
-
-
-def numeric_parameter(series: Any) -> np.ndarray:
-    """A parameter column as numbers (choice texts as their option index, in order of appearance)."""
-    import pandas as pd
-
-    s = pd.Series(series)
-    if pd.api.types.is_numeric_dtype(s):
-        return s.to_numpy(dtype=float)
-    codes, _ = pd.factorize(s)
-    return codes.astype(float)
 
 
 def sensitivity(df: Any, spec: Any, names: list[str]) -> dict[str, dict[str, float]]:

@@ -11,8 +11,9 @@ import pandas as pd
 import pytest
 
 from spacecraft_sim.campaign.quantities import paper_value
+from spacecraft_sim.campaign.results import numeric_parameter
 from spacecraft_sim.campaign.spec import Criterion
-from spacecraft_sim.campaign.summary import fraction, numeric_parameter, stats
+from spacecraft_sim.campaign.summary import fraction, stats
 
 
 def test_moments_and_percentiles_are_numpys():
