@@ -19,7 +19,7 @@ from std_msgs.msg import Float64MultiArray
 
 from spacecraft_sim import contract
 from spacecraft_sim.constants import MU_EARTH, SOLAR_CONSTANT
-from spacecraft_sim.environment import EnvironmentBatches, EnvironmentModel, HalfStepEnvironment
+from spacecraft_sim.environment import EnvironmentBatches, EnvironmentConfig, EnvironmentModel, HalfStepEnvironment
 from spacecraft_sim.window import ENV_COLUMNS, env_rows
 
 from .common import DATA_QOS, SimNode, set_stamp, set_vec, stamp_ns
@@ -52,7 +52,7 @@ class EnvironmentNode(SimNode):
     def __init__(self, **kwargs: Any):
         super().__init__("environment", DEFAULTS, **kwargs)
         p = self.param
-        self.model = EnvironmentModel(contract.environment_config({k: p(k) for k in DEFAULTS}))
+        self.model = EnvironmentModel(EnvironmentConfig.from_parameters({k: p(k) for k in DEFAULTS}))
         self.step_ns = int(p("step_ns"))
         self.batches = EnvironmentBatches(self.model, self.step_ns, int(p("batch")))
         self.pub = {

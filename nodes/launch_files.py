@@ -13,7 +13,6 @@ from typing import Any
 import numpy as np
 import yaml
 
-from spacecraft_sim.initial import orbit_elements
 from spacecraft_sim.orbit import elements_to_state
 from spacecraft_sim.scenario import Scenario
 from spacecraft_sim.schema import node_params
@@ -32,7 +31,7 @@ def external_controller_params(scenario: Scenario) -> dict[str, Any]:
         from .graph_agena import external_controller_params as agena_params
 
         return agena_params(scenario)  # type: ignore[arg-type]
-    el = orbit_elements(scenario.orbit)
+    el = scenario.orbit.elements()
     mu = scenario.orbit.gravitational_parameter
     r, v = elements_to_state(el, mu)
     normal = np.cross(r, v)

@@ -106,10 +106,10 @@ def physics_report(scenario: Scenario, reported: dict[str, Any]) -> dict[str, An
         return reported
     import numpy as np
 
-    from spacecraft_sim.initial import initial_state, orbit_elements
+    from spacecraft_sim.initial import initial_state
     from spacecraft_sim.orbit import elements_to_state
 
-    r, v = elements_to_state(orbit_elements(scenario.orbit), scenario.orbit.gravitational_parameter)
+    r, v = elements_to_state(scenario.orbit.elements(), scenario.orbit.gravitational_parameter)
     n = np.cross(r, v)
     q0, _ = initial_state(scenario)
     return {**reported, "orbit_normal": [float(x) for x in n / np.linalg.norm(n)], "q0": [float(x) for x in q0]}

@@ -1,6 +1,6 @@
 """The topic contract in code: topic names, message types (as ``pkg/msg/Name`` strings), frames,
-the environment-field -> topic map, the scenario -> environment builder and the environment's batch
-size -- defined once, read by the nodes, the analysis (bag readers), the plain loop and the controller.
+the environment-field -> topic map, the scenario -> environment-node parameters and the environment's
+batch size -- defined once, read by the nodes, the analysis (bag readers), the plain loop and the controller.
 
 ROS-free (no rclpy, no message classes: a type is its name) and light: importing it loads nothing
 but the standard library.  ``msgs_doc/`` is the human contract: ``tests/test_contract.py`` checks
@@ -11,10 +11,7 @@ is here, so the two cannot drift.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, Final
-
-if TYPE_CHECKING:  # only for the annotation: the builder imports it when called
-    from .environment import EnvironmentConfig
+from typing import Any, Final
 
 # --- frames (header.frame_id / child_frame_id; msgs_doc/README.md "Frames") -------------------
 ECI: Final = "eci"
@@ -173,13 +170,12 @@ ALL_TOPICS: Final[Mapping[str, str]] = {
 """Every topic of every graph -> its type (``<source>``: one topic per torque source)."""
 
 
-# --- the scenario -> environment builder ----------------------------------------------------------
+# --- the scenario -> the environment node's parameters -----------------------------------------
 def environment_parameters(scenario: Any) -> dict[str, Any]:
     """The environment of a loaded scenario as the environment node's ROS parameters (SI; the
-    epoch as ISO 8601 text, ``solar_pressure_override`` -1 for none)."""
-    from .initial import orbit_elements
-
-    el = orbit_elements(scenario.orbit)
+    epoch as ISO 8601 text, ``solar_pressure_override`` -1 for none), which
+    :meth:`spacecraft_sim.environment.EnvironmentConfig.from_parameters` builds the environment of."""
+    el = scenario.orbit.elements()
     env = scenario.environment
     return {
         "epoch": scenario.epoch,
@@ -197,32 +193,3 @@ def environment_parameters(scenario: Any) -> dict[str, Any]:
         "solar_constant": float(env.solar_constant),
         "solar_pressure_override": -1.0 if env.solar_pressure is None else float(env.solar_pressure),
     }
-
-
-def environment_config(params: Mapping[str, Any]) -> EnvironmentConfig:
-    """The :class:`~spacecraft_sim.environment.EnvironmentConfig` of the environment parameters
-    (:func:`environment_parameters`, or the environment node's ROS parameters): the one way from a
-    scenario to its environment, so the node and the plain loop build the same model."""
-    from .environment import EnvironmentConfig
-    from .orbit import KeplerElements
-    from .timescales import parse_epoch
-
-    override = float(params["solar_pressure_override"])
-    return EnvironmentConfig(
-        epoch=parse_epoch(params["epoch"]),
-        elements=KeplerElements(
-            a=float(params["semi_major_axis"]),
-            e=float(params["eccentricity"]),
-            i=float(params["inclination"]),
-            raan=float(params["raan"]),
-            argp=float(params["argument_of_perigee"]),
-            nu0=float(params["true_anomaly"]),
-        ),
-        mu=float(params["gravitational_parameter"]),
-        field_model=str(params["magnetic_field"]),
-        shadow=str(params["shadow"]),
-        atmosphere=str(params["atmosphere"]),
-        corotating_atmosphere=bool(params["corotating_atmosphere"]),
-        solar_constant=float(params["solar_constant"]),
-        solar_pressure_override=None if override < 0 else override,
-    )

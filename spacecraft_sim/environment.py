@@ -12,7 +12,9 @@ interpolated (errors < 1e-11 rad, see :func:`~spacecraft_sim.frames.eci_to_ecef_
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,6 +64,32 @@ class EnvironmentConfig:
     Lagrange, knots at whole multiples of it, so a time's value does not depend on the batch it is
     asked in); 0 synthesises it at every time.  At 1 s the interpolation error is below 1e-12 of
     |B| on a low orbit (tested) and IGRF's cost drops from ~30 us a time to ~1.5 us."""
+
+    @classmethod
+    def from_parameters(cls, params: Mapping[str, Any]) -> EnvironmentConfig:
+        """The configuration of the environment parameters
+        (:func:`spacecraft_sim.contract.environment_parameters`, or the environment node's ROS
+        parameters): the one way from a scenario to its environment, so the node and the plain loop
+        build the same model."""
+        override = float(params["solar_pressure_override"])
+        return cls(
+            epoch=parse_epoch(params["epoch"]),
+            elements=KeplerElements(
+                a=float(params["semi_major_axis"]),
+                e=float(params["eccentricity"]),
+                i=float(params["inclination"]),
+                raan=float(params["raan"]),
+                argp=float(params["argument_of_perigee"]),
+                nu0=float(params["true_anomaly"]),
+            ),
+            mu=float(params["gravitational_parameter"]),
+            field_model=str(params["magnetic_field"]),
+            shadow=str(params["shadow"]),
+            atmosphere=str(params["atmosphere"]),
+            corotating_atmosphere=bool(params["corotating_atmosphere"]),
+            solar_constant=float(params["solar_constant"]),
+            solar_pressure_override=None if override < 0 else override,
+        )
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "epoch", parse_epoch(self.epoch))
@@ -219,6 +247,12 @@ class EnvironmentModel:
 
 ENV_BATCH = contract.ENV_BATCH
 """Exchange steps per environment batch (defined in :mod:`spacecraft_sim.contract`)."""
+
+
+def environment_model(scenario: Any) -> EnvironmentModel:
+    """The environment of a loaded :class:`~spacecraft_sim.scenario.Scenario`, built as the environment
+    node builds it (from :func:`spacecraft_sim.contract.environment_parameters`)."""
+    return EnvironmentModel(EnvironmentConfig.from_parameters(contract.environment_parameters(scenario)))
 
 
 class EnvironmentBatches:

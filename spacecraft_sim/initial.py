@@ -1,4 +1,5 @@
-"""Initial conditions of a scenario: orbit elements at the epoch and the spinner's attitude.
+"""Initial conditions of a scenario: the spinner's (or seed 001's electromagnet's) attitude at the
+epoch (the orbit elements: :meth:`spacecraft_sim.scenario_model.Orbit.elements`).
 
 The spinner's spin axis is body +y (seed 000: theta, the spin angle, is about the second-displaced
 y axis; Table 1: I_y is the largest moment).  At the epoch:
@@ -16,36 +17,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from . import quaternion as quat
-from .constants import R_EARTH
-from .orbit import KeplerElements, elements_to_state
-
-if TYPE_CHECKING:
-    from .scenario_model import Orbit
-
-
-def orbit_elements(orbit: Orbit) -> KeplerElements:
-    """Keplerian elements from a validated scenario ``orbit`` section (SI)."""
-    e = orbit.eccentricity or 0.0
-    if orbit.altitude is not None:
-        a = R_EARTH + orbit.altitude
-    elif orbit.semi_major_axis is not None:
-        a = orbit.semi_major_axis
-    else:
-        rp = R_EARTH + orbit.perigee_altitude
-        ra = R_EARTH + orbit.apogee_altitude
-        a = 0.5 * (rp + ra)
-        e = (ra - rp) / (ra + rp)
-    argp = orbit.argument_of_perigee or 0.0
-    if orbit.argument_of_latitude is not None:
-        nu0 = orbit.argument_of_latitude - argp
-    else:
-        nu0 = orbit.true_anomaly or 0.0
-    return KeplerElements(a=a, e=e, i=orbit.inclination, raan=orbit.raan or 0.0, argp=argp, nu0=nu0)
+from .orbit import elements_to_state
 
 
 def spinner_initial_state(
@@ -79,7 +56,7 @@ def initial_state(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
     craft = scenario.spacecraft
     if craft.initial_misalignment is not None:
         return magnet_initial_state(scenario)
-    el = orbit_elements(scenario.orbit)
+    el = scenario.orbit.elements()
     r, v = elements_to_state(el, scenario.orbit.gravitational_parameter)
     return spinner_initial_state(r, v, craft.inertia, craft.initial.to_plain())
 
@@ -91,10 +68,10 @@ def magnet_initial_state(scenario: Any) -> tuple[np.ndarray, np.ndarray]:
     from .dynamics import RigidBody
     from .electromagnet import MagnetAttitude, OrbitFrame
     from .electromagnet import initial_state as magnet_state
-    from .simulate import environment_model
+    from .environment import environment_model
 
     misalignment = scenario.spacecraft.initial_misalignment
-    frame = OrbitFrame.from_elements(orbit_elements(scenario.orbit), scenario.orbit.gravitational_parameter)
+    frame = OrbitFrame.from_elements(scenario.orbit.elements(), scenario.orbit.gravitational_parameter)
     b0 = environment_model(scenario).sample(0.0).b_eci[0]
     moment = float(scenario.torques["residual_magnetic"].moment[1])
     magnet = MagnetAttitude(RigidBody(scenario.spacecraft.inertia), moment, lambda _t: b0)

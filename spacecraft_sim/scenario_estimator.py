@@ -14,22 +14,31 @@ Needs ``plant.exchange: stages`` (transits at every integration step) and a star
 """
 
 import math
-from typing import Annotated, Any, Literal, cast
+from typing import Annotated, Any, Literal
 
 from pydantic import model_validator
 
 from .schema import CHOICE, TEXT, Q, ScenarioError, Section, run_check
 
 SOURCES = ("residual_magnetic", "eddy_current", "gravity_gradient", "aerodynamic", "solar_pressure")
+"""Seed 000's torques 1..5 in the paper's numbering (1 residual magnetic, 2 eddy current, 3 gravity
+gradient, 4 aerodynamic, 5 solar pressure)."""
+
+SUBSETS: dict[str, tuple[str, ...]] = {
+    "none": (),
+    "1+2": ("residual_magnetic", "eddy_current"),
+    "1+2+5": ("residual_magnetic", "eddy_current", "solar_pressure"),
+    "all five": SOURCES,
+}
+"""The torque subsets of the issue and of seed 000's Table 3 (the estimator's vehicle model,
+:mod:`spacecraft_sim.determination.model`, reads them from here)."""
 PARAMETERS = ("eddy_k", "residual_moment")
 
 
 def torque_subset(text: str) -> tuple[str, ...]:
     """The torque sources an ``estimator.torques`` text names (a subset name or source names)."""
-    from .determination.model import SUBSETS
-
     if text in SUBSETS:
-        return cast("tuple[str, ...]", SUBSETS[text])  # determination.model: not followed by mypy
+        return SUBSETS[text]
     names = tuple(n.strip() for n in text.split(",") if n.strip())
     return tuple(s for s in SOURCES if s in names)
 
@@ -39,8 +48,6 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def _check(path: str, d: dict[str, Any]) -> None:
-    from .determination.model import SUBSETS
-
     if d["torques"] not in SUBSETS:
         bad = [n for n in _names(d["torques"]) if n not in SOURCES]
         if bad or not _names(d["torques"]):

@@ -12,6 +12,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from .constants import MU_EARTH, R_EARTH, SOLAR_CONSTANT
+from .orbit import KeplerElements
 from .scenario_estimator import Estimator
 from .schema import CHOICE, FLAG, TEXT, Arr, Int, NamedSection, Q, ScenarioError, Section, run_check
 from .surfaces.spec import Surfaces
@@ -63,6 +64,28 @@ class Orbit(Section):
     def _check(self) -> "Orbit":
         run_check(check_orbit, self)
         return self
+
+    def elements(self) -> KeplerElements:
+        """The section's Keplerian elements (SI): ``a`` from whichever of altitude, semi-major axis or
+        perigee + apogee is given (the last also sets ``e``), ``nu0`` from the true anomaly or the
+        argument of latitude."""
+        e = self.eccentricity or 0.0
+        if self.altitude is not None:
+            a = R_EARTH + self.altitude
+        elif self.semi_major_axis is not None:
+            a = self.semi_major_axis
+        else:  # perigee + apogee (check_orbit: exactly one of the three is given)
+            assert self.perigee_altitude is not None and self.apogee_altitude is not None
+            rp = R_EARTH + self.perigee_altitude
+            ra = R_EARTH + self.apogee_altitude
+            a = 0.5 * (rp + ra)
+            e = (ra - rp) / (ra + rp)
+        argp = self.argument_of_perigee or 0.0
+        if self.argument_of_latitude is not None:
+            nu0 = self.argument_of_latitude - argp
+        else:
+            nu0 = self.true_anomaly or 0.0
+        return KeplerElements(a=a, e=e, i=self.inclination, raan=self.raan or 0.0, argp=argp, nu0=nu0)
 
 
 def check_orbit(path: str, o: dict[str, Any]) -> None:

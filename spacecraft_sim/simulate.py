@@ -16,8 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import contract
-from .environment import EnvironmentBatches, EnvironmentModel
+from .environment import EnvironmentBatches, environment_model
 from .initial import initial_state
 from .plant import HeldDipole, Plant, exchanged_sources, sum_torques
 from .scenario import Scenario
@@ -43,11 +42,6 @@ class Trajectory:
     transits: dict[str, list[tuple[float, int, int, float]]] = field(default_factory=dict)
     """The windowed exchange's mappers: every transit (time s, slit, star id, magnitude) in the
     order the mapper node publishes them (``msgs_doc/topics/transits.md``)."""
-
-
-def environment_model(scenario: Scenario) -> EnvironmentModel:
-    """The scenario's environment, built as the environment node builds it (:mod:`.contract`)."""
-    return EnvironmentModel(contract.environment_config(contract.environment_parameters(scenario)))
 
 
 class _Loop:

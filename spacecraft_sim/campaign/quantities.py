@@ -140,8 +140,8 @@ def paper_value(name: str) -> float:
 def from_trajectory(traj: Any, scenario: Scenario) -> RecordedRun:
     """A plain-loop trajectory as the run a bag would hold: the state, the orbit (``propagate``, as
     the environment gives it) and the dipole command stamped ``t_k``."""
+    from ..environment import environment_model
     from ..orbit import propagate
-    from ..simulate import environment_model
 
     cfg = environment_model(scenario).config
     r, v = propagate(cfg.elements, traj.t, cfg.mu, j2=cfg.j2)
@@ -175,10 +175,9 @@ def extract(spec: Any, scenario: Scenario, runs: dict[str, RecordedRun]) -> dict
         o = spec.quantities["control"]
         c = summarize(runs[CLOSED], scenario.controller.nominal_spin_rate, o["angle_tolerance"],
                       o["spin_tolerance"])
-        from ..initial import orbit_elements
         from ..orbit import period
 
-        orbit = period(orbit_elements(scenario.orbit), scenario.orbit.gravitational_parameter)
+        orbit = period(scenario.orbit.elements(), scenario.orbit.gravitational_parameter)
         out.update(settling_time=c.settling_time, settling_orbits=c.settling_time / orbit, energy_sq=c.energy_sq,
                    energy_abs=c.energy_abs, final_angle_deg=c.final_angle_deg, final_spin_error=c.final_spin_error)
     return out

@@ -9,7 +9,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ..initial import orbit_elements
 from ..scenario import load
 from .closed_loop import ClosedLoopConfig, make_controller
 
@@ -29,7 +28,7 @@ def controller_config(scenario: Any) -> ClosedLoopConfig:
     magnetometer, gyro = sensors.get("magnetometer"), sensors.get("gyro")
     return ClosedLoopConfig(
         epoch=scenario.epoch,
-        elements=orbit_elements(scenario.orbit),
+        elements=scenario.orbit.elements(),
         inertia=scenario.spacecraft.inertia,
         initial=scenario.spacecraft.initial.to_plain(),
         nominal_spin_rate=c.nominal_spin_rate,

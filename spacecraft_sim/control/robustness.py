@@ -25,7 +25,6 @@ import yaml
 
 from ..analysis.bags import RecordedRun
 from ..analysis.control import pointing_angle, summarize
-from ..initial import orbit_elements
 from ..orbit import period, propagate
 from ..scenario import Scenario, from_dict, load
 
@@ -77,7 +76,7 @@ def variant(base: Scenario, changes: Changes, orbits: float | None = None) -> Sc
             node = node.setdefault(key, {})
         node[last] = value
     if orbits is not None:
-        t_orb = period(orbit_elements(base.orbit), base.orbit.gravitational_parameter)
+        t_orb = period(base.orbit.elements(), base.orbit.gravitational_parameter)
         raw["duration"] = f"{round(orbits * t_orb / base.step) * base.step:.6g} s"
     return from_dict(raw, source_text=yaml.safe_dump(raw, sort_keys=False), path=base.path)
 
@@ -106,7 +105,7 @@ class CaseResult:
 def recorded(scenario: Scenario, traj: Any) -> RecordedRun:
     """A plain-loop trajectory as the recorded run :mod:`spacecraft_sim.analysis.control` reads
     (the orbit from the two-body ephemeris, the dipole as commanded -- ``/control/dipole``)."""
-    el = orbit_elements(scenario.orbit)
+    el = scenario.orbit.elements()
     r, v = propagate(el, traj.t, scenario.orbit.gravitational_parameter)
     return RecordedRun("plain-loop", np.round(traj.t * 1e9).astype(np.int64), traj.q, traj.omega,
                        r=r, v=v, dipole=traj.commands)
@@ -115,7 +114,7 @@ def recorded(scenario: Scenario, traj: Any) -> RecordedRun:
 def evaluate(name: str, scenario: Scenario, run: RecordedRun) -> CaseResult:
     w0 = scenario.controller.nominal_spin_rate
     s = summarize(run, w0)
-    t_orb = period(orbit_elements(scenario.orbit), scenario.orbit.gravitational_parameter)
+    t_orb = period(scenario.orbit.elements(), scenario.orbit.gravitational_parameter)
     last = run.t >= run.t[-1] - HOLD_ORBITS * t_orb
     angle = np.degrees(pointing_angle(run))
     spin = np.abs(run.omega[:, 1] / w0 - 1.0)

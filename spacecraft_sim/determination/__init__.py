@@ -12,8 +12,9 @@
 ``docs/attitude_determination.md`` has the derivations, the assumptions and the achieved numbers.
 """
 
+from ..scenario_estimator import SUBSETS
 from .ekf import Estimate, FilterTuning, TransitEKF, UpdateResult
-from .model import ALL_SOURCES, SUBSETS, VehicleModel
+from .model import ALL_SOURCES, VehicleModel
 from .transits import MapperConfig, Observation, TransitSet, simulate_transits
 
 __all__ = [

@@ -21,10 +21,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.stats import chi2
 
-from ..environment import HalfStepEnvironment
+from ..environment import HalfStepEnvironment, environment_model
 from ..scenario import Scenario
 from ..sensors.registry import build_sensor, sensor_params
-from ..simulate import Trajectory, environment_model
+from ..simulate import Trajectory
 from .ekf import TransitEKF
 from .run import error_state, perturbed_start
 from .stream import MAPPERS, build_filter

@@ -37,27 +37,15 @@ from numba import njit
 from numpy.typing import NDArray
 
 from .. import quaternion as quat
-from ..environment import HalfStepEnvironment
+from ..environment import HalfStepEnvironment, environment_model
 from ..scenario import Scenario
-from ..simulate import environment_model
+from ..scenario_estimator import SOURCES as ALL_SOURCES
 from ..torques import build_source, source_params
 from ..torques.eddy_current import eddy_sphere_torque
 from ..torques.residual_magnetic import residual_magnetic_torque, sunlit
 from ..window import EnvRows, env_rows, rk4_window, stage_grid
 
 Array = NDArray[np.float64]
-
-ALL_SOURCES = ("residual_magnetic", "eddy_current", "gravity_gradient", "aerodynamic", "solar_pressure")
-"""Seed 000's torques 1..5 in the paper's numbering (1 residual magnetic, 2 eddy current, 3 gravity
-gradient, 4 aerodynamic, 5 solar pressure)."""
-
-SUBSETS: dict[str, tuple[str, ...]] = {
-    "none": (),
-    "1+2": ("residual_magnetic", "eddy_current"),
-    "1+2+5": ("residual_magnetic", "eddy_current", "solar_pressure"),
-    "all five": ALL_SOURCES,
-}
-"""The torque subsets of the issue and of seed 000's Table 3."""
 
 PARAMETERS = ("eddy_k", "residual_moment")
 """Coefficients the model can estimate: ``eddy_k`` (1 state, sphere model), ``residual_moment`` (3)."""

@@ -30,8 +30,9 @@ from numpy.typing import NDArray
 
 from ..analysis.deviations import deviations
 from ..scenario import Scenario
+from ..scenario_estimator import SUBSETS
 from ..simulate import Trajectory
-from .model import SUBSETS, VehicleModel
+from .model import VehicleModel
 
 Array = NDArray[np.float64]
 ARCSEC = math.pi / (180.0 * 3600.0)

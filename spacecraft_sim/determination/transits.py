@@ -23,14 +23,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..constants import AU
-from ..environment import HalfStepEnvironment
+from ..environment import HalfStepEnvironment, environment_model
 from ..scenario import Scenario
 from ..sensors import StarMapper, SunMapper
 from ..sensors.registry import sensor_rng
 from ..sensors.star_mapper import DEFAULT_HALF_LENGTH, DEFAULT_SLIT_TILTS
 from ..sensors.sun_sensor import DEFAULT_HALF_LENGTH as SUN_HALF_LENGTH
 from ..sensors.sun_sensor import DEFAULT_TILT
-from ..simulate import Trajectory, environment_model
+from ..simulate import Trajectory
 
 Array = NDArray[np.float64]
 

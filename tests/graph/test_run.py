@@ -154,7 +154,6 @@ def test_the_summary_shows_the_physics_the_bag_holds(tmp_path, layout):
 
     from spacecraft_sim import quaternion as quat
     from spacecraft_sim import scenario as sc
-    from spacecraft_sim.initial import orbit_elements
     from spacecraft_sim.orbit import elements_to_state
 
     from .conftest import read_bag, recorded_states
@@ -167,7 +166,7 @@ def test_the_summary_shows_the_physics_the_bag_holds(tmp_path, layout):
     spin = float(re.search(r"spin rate:\s+(-?[0-9.]+) rpm about body \+y at t = 20\.0 s", res.stdout).group(1))
     assert spin == pytest.approx(w[-1, 1] * 60 / (2 * math.pi), abs=1e-4)
     s = sc.load(path)
-    r, v = elements_to_state(orbit_elements(s.orbit), s.orbit.gravitational_parameter)
+    r, v = elements_to_state(s.orbit.elements(), s.orbit.gravitational_parameter)
     n = np.cross(r, v) / np.linalg.norm(np.cross(r, v))
     end, start = (float(x) for x in re.search(r"spin axis:\s+([0-9.]+) deg from the orbit normal \(([0-9.]+) deg",
                                                res.stdout).groups())

@@ -33,7 +33,6 @@ from spacecraft_sim.control.acquisition import (
 from spacecraft_sim.control.closed_loop import make_controller, reference_field_fn
 from spacecraft_sim.control.from_scenario import load_config
 from spacecraft_sim.control.kalman import OrbitGeometry
-from spacecraft_sim.initial import orbit_elements
 from spacecraft_sim.orbit import propagate
 
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "spinner_magnetic_control.yaml"
@@ -233,7 +232,7 @@ def test_acquisition_from_the_antipode_in_the_loop():
     is for the axis moving off the antipode during the run."""
     sc = _loop_case(180.0, 1.5, suite=True)
     run, angle = _angle_history(sc)
-    geo = OrbitGeometry(orbit_elements(sc.orbit), sc.orbit.gravitational_parameter)
+    geo = OrbitGeometry(sc.orbit.elements(), sc.orbit.gravitational_parameter)
     t = run.t
     b = reference_field_fn(load_config(SCENARIO)[0])(t)
     s, d = -geo.W, geo.P
@@ -317,7 +316,7 @@ def test_robustness_variants_and_summary():
     assert sc.spacecraft.initial.tilt_from_orbit_normal == pytest.approx(135 * DEG)
     assert sc.torques["magnetic_actuator"].max_dipole == 5.0
     assert sc.spacecraft.initial.spin_rate == base.spacecraft.initial.spin_rate
-    el = orbit_elements(sc.orbit)
+    el = sc.orbit.elements()
     geo = OrbitGeometry(el, sc.orbit.gravitational_parameter)
     t = np.arange(0.0, 7.0 * 7159.0, 10.0)
     r, v = propagate(el, t, sc.orbit.gravitational_parameter)

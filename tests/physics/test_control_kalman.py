@@ -18,22 +18,19 @@ from spacecraft_sim.control.kalman import (
     unit_from_gnomonic,
     yaw_from_gnomonic,
 )
-from spacecraft_sim.initial import orbit_elements
 from spacecraft_sim.orbit import propagate
 from spacecraft_sim.scenario_model import Orbit
 from spacecraft_sim.sensors import SpinnerHorizonSensor
 
 DEG = math.pi / 180.0
-ELEMENTS = orbit_elements(
-    Orbit.model_validate({
-        "perigee_altitude": "300 km",
-        "apogee_altitude": "3000 km",
-        "inclination": "80 deg",
-        "raan": "0.3 rad",
-        "argument_of_perigee": "0.5 rad",
-        "true_anomaly": "0 rad",
-    })
-)
+ELEMENTS = Orbit.model_validate({
+    "perigee_altitude": "300 km",
+    "apogee_altitude": "3000 km",
+    "inclination": "80 deg",
+    "raan": "0.3 rad",
+    "argument_of_perigee": "0.5 rad",
+    "true_anomaly": "0 rad",
+}).elements()
 GEO = OrbitGeometry(ELEMENTS, MU_EARTH)
 PERIOD = 2 * math.pi / GEO.n
 SIGMA = 0.1 * DEG

@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 from spacecraft_sim import quaternion as quat
-from spacecraft_sim.determination.model import SUBSETS, VehicleModel
+from spacecraft_sim.determination.model import VehicleModel
 from spacecraft_sim.determination.prediction import paper_prediction_times, prediction_study
 from spacecraft_sim.determination.run import error_state
 from spacecraft_sim.scenario import load
+from spacecraft_sim.scenario_estimator import SUBSETS
 from spacecraft_sim.simulate import simulate
 
 ARCSEC = math.pi / (180.0 * 3600.0)

@@ -31,8 +31,9 @@ from spacecraft_sim.analysis import (
     to_markdown,
 )
 from spacecraft_sim.constants import ARCSEC, RPM
+from spacecraft_sim.environment import environment_model
 from spacecraft_sim.scenario import load
-from spacecraft_sim.simulate import environment_model, simulate
+from spacecraft_sim.simulate import simulate
 
 ARRS = Path(__file__).resolve().parents[2] / "scenarios" / "arrs.yaml"
 DURATION = "5 min"

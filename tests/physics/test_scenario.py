@@ -14,7 +14,7 @@ from spacecraft_sim import quaternion as quat
 from spacecraft_sim import scenario as sc
 from spacecraft_sim import scenario_model as sm
 from spacecraft_sim.constants import DEG, FT_LBF, GAUSS, RPM, SLUG_FT2
-from spacecraft_sim.initial import initial_state, orbit_elements
+from spacecraft_sim.initial import initial_state
 
 ROOT = Path(__file__).resolve().parents[2]
 ARRS = ROOT / "scenarios" / "arrs.yaml"
@@ -40,7 +40,7 @@ def test_arrs_initial_attitude_has_the_papers_tilt_and_cone():
     q0, w0 = initial_state(s)
     from spacecraft_sim.orbit import elements_to_state
 
-    r, v = elements_to_state(orbit_elements(s.orbit), s.orbit.gravitational_parameter)
+    r, v = elements_to_state(s.orbit.elements(), s.orbit.gravitational_parameter)
     n = np.cross(r, v) / np.linalg.norm(np.cross(r, v))
     spin_axis = quat.rotate(q0, [0, 1, 0])
     assert np.degrees(np.arccos(spin_axis @ n)) == pytest.approx(7.5, abs=1e-9)

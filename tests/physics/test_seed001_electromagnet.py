@@ -14,9 +14,10 @@ from spacecraft_sim import electromagnet as em
 from spacecraft_sim import quaternion as quat
 from spacecraft_sim.analysis import seed001
 from spacecraft_sim.constants import DEG, GAUSS
+from spacecraft_sim.environment import environment_model
 from spacecraft_sim.initial import initial_state
 from spacecraft_sim.scenario import ScenarioError, load
-from spacecraft_sim.simulate import environment_model, simulate
+from spacecraft_sim.simulate import simulate
 
 ROOT = Path(__file__).resolve().parents[2]
 LARGE = ROOT / "scenarios" / "electromagnet.yaml"

@@ -18,8 +18,8 @@ import pytest
 from spacecraft_sim import quaternion as quat
 from spacecraft_sim import scenario as sc
 from spacecraft_sim.dynamics import RigidBody, constant_torque
-from spacecraft_sim.environment import HalfStepEnvironment
-from spacecraft_sim.simulate import environment_model, simulate, simulate_windowed
+from spacecraft_sim.environment import HalfStepEnvironment, environment_model
+from spacecraft_sim.simulate import simulate, simulate_windowed
 from spacecraft_sim.torques import build_source, source_params
 from spacecraft_sim.window import WindowedPlant, rk4_window
 
