@@ -39,10 +39,10 @@ def _perigee_radius(orbit: dict[str, Any]) -> float:
 
 def _surface_bound(d: dict[str, Any]) -> tuple[float, float]:
     """(total area m^2, largest radius about the centre of mass m) of the spacecraft's surfaces."""
-    from .surfaces import SurfaceModel, arrs_surface_model
+    from .surfaces import arrs_surface_model, surface_model_from_dict
 
     spec = d["spacecraft"].get("surfaces") or {"builtin": "arrs"}
-    model = arrs_surface_model() if spec.get("builtin") == "arrs" else SurfaceModel.from_dict(spec)
+    model = arrs_surface_model() if spec.get("builtin") == "arrs" else surface_model_from_dict(spec)
     return model.total_area, model.geometry.scale
 
 

@@ -15,7 +15,7 @@ from .constants import MU_EARTH, R_EARTH, SOLAR_CONSTANT
 from .orbit import KeplerElements
 from .scenario_estimator import Estimator
 from .schema import CHOICE, FLAG, TEXT, Arr, Int, NamedSection, Q, ScenarioError, Section, run_check
-from .surfaces.spec import Surfaces
+from .surfaces.section import Surfaces
 
 # Physical ranges of the quantities without a natural bound (each far beyond any craft the
 # papers fly; spacecraft_sim.scenario_limits checks that their combination can be integrated).

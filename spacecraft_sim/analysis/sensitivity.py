@@ -17,7 +17,7 @@ import numpy as np
 from ..constants import ARCSEC, FT_LBF
 from ..scenario import Scenario
 from ..simulate import simulate
-from ..surfaces.spec import BuiltinArrs
+from ..surfaces.section import BuiltinArrs
 from .deviations import deviations, in_convention
 
 

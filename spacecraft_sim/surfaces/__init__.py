@@ -3,8 +3,12 @@
 * :mod:`.parts`: the part types (cylinders, panel rings, plates, disks) and their optics;
 * :mod:`.geometry`: the compiled geometry the closed forms integrate over;
 * :mod:`.model`: :class:`SurfaceModel`, the parts and C;
-* :mod:`.spec`: the typed description a scenario writes (units, one error naming the field);
-* :mod:`.arrs`: seed 000's ARRS, read from ``scenarios/surfaces/arrs.yaml``.
+* :mod:`.spec`: the typed description a scenario writes (units, one error naming the field), and
+  the mapping -> model builders through it (:func:`surface_model_from_dict`, :func:`optics_from_dict`);
+* :mod:`.arrs`: seed 000's ARRS, read from ``scenarios/surfaces/arrs.yaml``;
+* :mod:`.section`: a scenario's ``spacecraft.surfaces``, the built-in ARRS or a surface model.
+
+The imports go one way: parts <- geometry <- model <- spec <- arrs <- section.
 """
 
 from __future__ import annotations
@@ -34,7 +38,7 @@ from .parts import (
     Vec,
     azimuth_frame,
 )
-from .spec import FROM_DICT_LAYOUT
+from .spec import FROM_DICT_LAYOUT, optics_from_dict, surface_model_from_dict
 
 
 def __getattr__(name: str) -> float:  # the ARRS_* dimensions, read from the file on first use
@@ -62,4 +66,6 @@ __all__ = [  # and the ARRS_* dimensions (read on first use, .arrs)
     "arrs_surface_model",
     "azimuth_frame",
     "compile_geometry",
+    "optics_from_dict",
+    "surface_model_from_dict",
 ]

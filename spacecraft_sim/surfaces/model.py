@@ -3,12 +3,8 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
-
-from pydantic import ValidationError
 
 from .geometry import Geometry, compile_geometry
 from .parts import Cylinder, Disk, FlatPanel, PanelRing, Part, SurfaceModelError, _positive
@@ -41,19 +37,6 @@ class SurfaceModel:
     def total_area(self) -> float:
         g = self.geometry
         return sum(f.area for f in g.faces) + sum(2 * math.pi * w.radius * (w.y1 - w.y0) for w in g.walls)
-
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> SurfaceModel:
-        """A model from a mapping in the layout of :data:`~spacecraft_sim.surfaces.spec.FROM_DICT_LAYOUT`
-        (bare numbers in SI; quantities with units too), validated by
-        :class:`~spacecraft_sim.surfaces.spec.SurfaceSpec`; :class:`SurfaceModelError` names the field."""
-        from ..schema import first_error
-        from .spec import SurfaceSpec
-
-        try:
-            return SurfaceSpec.model_validate(d).build()
-        except ValidationError as exc:
-            raise SurfaceModelError(str(first_error(exc))) from None
 
 
 __all__ = ["SurfaceModel"]

@@ -33,7 +33,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 
 Vec = tuple[float, float, float]
 
@@ -139,22 +138,6 @@ class Optics:
     def from_reflection_coefficient(cls, eps0: float) -> Optics:
         """Seed 000's surface: a fraction ``eps0`` reflected specularly, the rest absorbed (Eq. 8)."""
         return cls(absorbed=1.0 - float(eps0), specular=float(eps0), diffuse=0.0)
-
-    @classmethod
-    def from_dict(cls, d: Any, where: str = "optics") -> Optics:
-        """Optics from ``{reflection_coefficient: eps0}`` or some of ``absorbed``/``specular``/``diffuse``
-        (``absorbed`` takes the remainder); validated by :class:`~spacecraft_sim.surfaces.spec.OpticsSpec`."""
-        if isinstance(d, Optics):
-            return d
-        from ..schema import first_error
-        from .spec import OpticsSpec
-
-        try:
-            return OpticsSpec.model_validate(d).build()
-        except ValidationError as exc:
-            err = first_error(exc)
-            raise SurfaceModelError(f"{where}.{err.path}: {err.message}" if err.path
-                                    else f"{where}: {err.message}") from None
 
     def as_dict(self) -> dict[str, float]:
         return {"absorbed": self.absorbed, "specular": self.specular, "diffuse": self.diffuse}

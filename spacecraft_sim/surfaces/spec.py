@@ -3,8 +3,9 @@ quantity type for every size and angle), built into :mod:`spacecraft_sim.surface
 
 Sizes take a length unit (``0.8 m``, ``2.6 ft``; a bare number is in m), angles an angle unit
 (``5 deg``; a bare number is in rad): ``0.8 kg`` is refused, naming the field.  The layout is
-:data:`FROM_DICT_LAYOUT`; ``spacecraft.surfaces`` of a scenario is one of these or the built-in
-ARRS (:class:`BuiltinArrs`, ``scenarios/surfaces/arrs.yaml``).
+:data:`FROM_DICT_LAYOUT`; :func:`surface_model_from_dict` and :func:`optics_from_dict` build from a
+mapping through these.  ``spacecraft.surfaces`` of a scenario is one of these or the built-in ARRS
+(:mod:`spacecraft_sim.surfaces.section`).
 """
 
 from __future__ import annotations
@@ -14,9 +15,9 @@ from collections.abc import Mapping
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import Discriminator, Tag, model_validator
+from pydantic import Discriminator, Tag, ValidationError, model_validator
 
-from ..schema import CHOICE, FLAG, TEXT, Arr, Int, Q, Section, before, fail
+from ..schema import CHOICE, FLAG, TEXT, Arr, Int, Q, Section, before, fail, first_error
 from ..units import show
 from .model import SurfaceModel
 from .parts import ABSORBING, Cylinder, Disk, FlatPanel, Optics, PanelRing, Part, SurfaceModelError
@@ -216,22 +217,6 @@ class SurfaceSpec(Section):
         return _jsonable_fields(self)
 
 
-class BuiltinArrs(Section):
-    """The built-in ARRS of seed 000 (``scenarios/surfaces/arrs.yaml``) with its open parameters."""
-
-    builtin: Annotated[Literal["arrs"], CHOICE]
-    panel_cant: Twist = 0.0  # the windmill twist of the six panels
-    drag_coefficient: Annotated[float, Q("", lo=0.0, lo_open=True, hi=100.0)] = 2.0
-
-    def build(self) -> SurfaceModel:
-        from .arrs import arrs_surface_model
-
-        return arrs_surface_model(panel_cant=self.panel_cant, drag_coefficient=self.drag_coefficient)
-
-    def to_plain(self) -> dict[str, Any]:
-        return _jsonable_fields(self)
-
-
 def _jsonable_fields(section: Section) -> dict[str, Any]:
     """The fields given of ``section`` as JSON-ready values (:func:`_jsonable` of each)."""
     return {k: _jsonable(v) for k, v in section.model_dump(exclude_unset=True).items()}
@@ -245,28 +230,6 @@ def _jsonable(value: Any) -> Any:
     if isinstance(value, list):
         return [_jsonable(v) for v in value]
     return value
-
-
-def _check_surfaces(value: object) -> object:
-    if value == "arrs":
-        return {"builtin": "arrs"}
-    if not isinstance(value, Mapping):
-        fail(f"{show(value)} is neither 'arrs' (the built-in ARRS) nor a surface model mapping")
-    return value
-
-
-def _surfaces_tag(value: Any) -> str:
-    builtin = isinstance(value, BuiltinArrs) or (isinstance(value, Mapping) and "builtin" in value)
-    return "~builtin" if builtin else "~model"
-
-
-Surfaces = Annotated[
-    Annotated[BuiltinArrs, Tag("~builtin")] | Annotated[SurfaceSpec, Tag("~model")],
-    Discriminator(_surfaces_tag),
-    before(_check_surfaces, also={"const": "arrs"}),
-]
-"""``spacecraft.surfaces``: ``arrs``, ``{builtin: arrs, panel_cant: ..., drag_coefficient: ...}`` or a
-surface model."""
 
 
 FROM_DICT_LAYOUT = """\
@@ -300,4 +263,31 @@ parts:                         # sizes in a length unit (bare numbers: m), angle
   - type: disk                 # radius, centre, normal, optics, back_optics, two_sided
 """
 
-__all__ = ["FROM_DICT_LAYOUT", "BuiltinArrs", "OpticsSpec", "PartSpec", "SurfaceSpec", "Surfaces"]
+
+def surface_model_from_dict(d: Mapping[str, Any]) -> SurfaceModel:
+    """A :class:`~spacecraft_sim.surfaces.model.SurfaceModel` from a mapping in the layout of
+    :data:`FROM_DICT_LAYOUT` (bare numbers in SI; quantities with units too), validated by
+    :class:`SurfaceSpec`; :class:`~spacecraft_sim.surfaces.parts.SurfaceModelError` names the field."""
+    try:
+        return SurfaceSpec.model_validate(d).build()
+    except ValidationError as exc:
+        raise SurfaceModelError(str(first_error(exc))) from None
+
+
+def optics_from_dict(d: Any, where: str = "optics") -> Optics:
+    """:class:`~spacecraft_sim.surfaces.parts.Optics` from ``{reflection_coefficient: eps0}`` or some of
+    ``absorbed``/``specular``/``diffuse`` (``absorbed`` takes the remainder; an ``Optics`` is returned
+    as it is), validated by :class:`OpticsSpec`; :class:`~spacecraft_sim.surfaces.parts.SurfaceModelError`
+    names the field below ``where``."""
+    if isinstance(d, Optics):
+        return d
+    try:
+        return OpticsSpec.model_validate(d).build()
+    except ValidationError as exc:
+        err = first_error(exc)
+        raise SurfaceModelError(f"{where}.{err.path}: {err.message}" if err.path
+                                else f"{where}: {err.message}") from None
+
+
+__all__ = ["FROM_DICT_LAYOUT", "OpticsSpec", "PartSpec", "SurfaceSpec", "optics_from_dict",
+           "surface_model_from_dict"]

@@ -115,12 +115,12 @@ def surface_model(p: dict[str, Any]) -> Any:
     ``spacecraft.surfaces`` in SI, as JSON) or the built-in ARRS geometry."""
     import json
 
-    from ..surfaces import SurfaceModel, arrs_surface_model
+    from ..surfaces import arrs_surface_model, surface_model_from_dict
 
     spec = json.loads(p.get("surfaces_json") or '{"builtin": "arrs"}')
     if spec.get("builtin") == "arrs":  # with its open parameters (panel_cant, drag_coefficient), if given
         return arrs_surface_model(**{k: float(v) for k, v in spec.items() if k != "builtin"})
-    return SurfaceModel.from_dict(spec)
+    return surface_model_from_dict(spec)
 
 
 def _solar_pressure(p: dict[str, Any]) -> TorqueSource:

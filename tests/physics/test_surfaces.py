@@ -1,4 +1,4 @@
-"""Surface model: parts, optics, the ARRS geometry of seed 000's Fig. 1, from_dict and its errors."""
+"""Surface model: parts, optics, the ARRS geometry of seed 000's Fig. 1, the mapping -> model builders, their errors."""
 
 from __future__ import annotations
 
@@ -20,9 +20,10 @@ from spacecraft_sim.surfaces import (
     FlatPanel,
     Optics,
     PanelRing,
-    SurfaceModel,
     SurfaceModelError,
     arrs_surface_model,
+    optics_from_dict,
+    surface_model_from_dict,
 )
 from tests.support.facets import tessellate
 
@@ -47,8 +48,8 @@ def test_optics_sum_to_one_and_the_papers_coefficient():
         Optics(0.5, 0.3, 0.1)
     with pytest.raises(SurfaceModelError, match="optics.specular"):
         Optics(0.8, -0.2, 0.4)
-    assert Optics.from_dict({"specular": 0.25, "diffuse": 0.25}) == Optics(0.5, 0.25, 0.25)
-    assert Optics.from_dict({"reflection_coefficient": 0.1}) == Optics.from_reflection_coefficient(0.1)
+    assert optics_from_dict({"specular": 0.25, "diffuse": 0.25}) == Optics(0.5, 0.25, 0.25)
+    assert optics_from_dict({"reflection_coefficient": 0.1}) == Optics.from_reflection_coefficient(0.1)
 
 
 def test_hexagonal_faces_follow_the_papers_normals():
@@ -90,7 +91,7 @@ def test_tilted_panels_turn_about_their_root_edge():
 
 
 def test_from_dict_builds_the_arrs_model():
-    m = SurfaceModel.from_dict(ARRS_DICT)
+    m = surface_model_from_dict(ARRS_DICT)
     ref = arrs_surface_model()
     assert m.drag_coefficient == ref.drag_coefficient
     assert m.total_area == pytest.approx(ref.total_area, rel=1e-14)
@@ -122,11 +123,11 @@ def test_from_dict_errors_name_the_field(edit, message):
     d = copy.deepcopy(ARRS_DICT)
     edit(d)
     with pytest.raises(SurfaceModelError, match=message):
-        SurfaceModel.from_dict(d)
+        surface_model_from_dict(d)
 
 
 def test_every_part_type_parses():
-    m = SurfaceModel.from_dict({"parts": [
+    m = surface_model_from_dict({"parts": [
         {"type": "cylinder", "radius": 0.5, "length": 1.0, "optics": {"absorbed": 1.0}},
         {"type": "flat_panel", "width": 0.3, "length": 0.4, "centre": [0, 0, 1.0], "normal": [0, 0, 1],
          "front_optics": {"specular": 0.5}, "two_sided": False},
