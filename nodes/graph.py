@@ -7,25 +7,13 @@ of them by hand with the same parameters (``spacecraft-sim graph SCENARIO`` prin
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
-
 from spacecraft_sim import contract
 from spacecraft_sim.initial import initial_state
 from spacecraft_sim.scenario import Scenario
 from spacecraft_sim.sensors.registry import sensor_params, steps_between_samples
 from spacecraft_sim.torques import source_params
 
-
-@dataclass
-class NodeSpec:
-    name: str  # the ROS node's name
-    module: str  # which node it is: its name in node.NODES (spacecraft-sim node MODULE)
-    params: dict[str, Any] = field(default_factory=dict)
-
-    def command(self, python: str, params_file: str) -> list[str]:
-        return [python, "-m", "spacecraft_sim_nodes.node", self.module, "--ros-args", "--params-file", params_file]
-
+from .node_spec import NodeSpec
 
 TRANSIT_EVENTS = ("star_mapper", "sun_mapper")
 """Mappers: with the windowed exchange, one message per transit (``msgs_doc/topics/transits.md``)."""

@@ -10,7 +10,7 @@ from typing import Any
 from spacecraft_sim import contract
 from spacecraft_sim.scenario_agena import AgenaScenario
 
-from .graph import NodeSpec
+from .node_spec import NodeSpec
 
 STARTUP_TIMEOUT = 60.0
 """Start-up: the torque nodes sample the orbit's environment (IGRF, Harris-Priester) before they match."""

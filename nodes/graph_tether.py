@@ -7,7 +7,7 @@ from __future__ import annotations
 from spacecraft_sim import contract
 from spacecraft_sim.scenario_tether import TetherScenario
 
-from .graph import NodeSpec
+from .node_spec import NodeSpec
 
 STARTUP_TIMEOUT = 30.0
 

@@ -18,7 +18,7 @@ from spacecraft_sim.scenario import Scenario
 from spacecraft_sim.schema import node_params
 from spacecraft_sim.sensors.registry import steps_between_samples
 
-from .graph import NodeSpec
+from .node_spec import NodeSpec
 
 EXTERNAL_CONTROLLER = "external_controller"
 """Node name of the external controller's params file (the example's node name)."""

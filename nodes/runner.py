@@ -36,9 +36,10 @@ from spacecraft_sim import contract
 from spacecraft_sim.scenario import Scenario
 
 from . import domain
-from .graph import NodeSpec, add_foxglove_bridge, derived_topics, graph
+from .graph import add_foxglove_bridge, derived_topics, graph
 from .main import STATUS_ENV, make_executor
 from .node import node_class
+from .node_spec import NodeSpec
 from .run_report import RunResult, physics_report, progress_bar
 
 DRAIN_TIMEOUT = 15.0
