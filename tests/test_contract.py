@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import ast
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 from spacecraft_sim import contract
@@ -83,31 +85,81 @@ def test_the_environment_field_map_covers_every_environment_topic():
     assert set(contract.FIELD_TOPIC.values()) == set(contract.ENVIRONMENT_TOPICS)
 
 
-def _imports(path: Path, package: str) -> set[str]:
-    """The sibling modules ``path`` imports anywhere in it (function-level imports too)."""
-    out = set()
-    for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            out |= {node.module} if node.module else {a.name for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith(package + "."):
-            out.add(node.module.split(".")[-1])  # type: ignore[union-attr]
+PACKAGES = {"spacecraft_sim": ROOT / "spacecraft_sim", "spacecraft_sim_nodes": ROOT / "nodes"}
+
+
+def _modules() -> dict[str, Path]:
+    """Every module of the two packages by its dotted name (a package by its ``__init__.py``)."""
+    out = {}
+    for package, folder in PACKAGES.items():
+        for path in folder.rglob("*.py"):
+            parts = [package, *path.relative_to(folder).with_suffix("").parts]
+            out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
     return out
 
 
-def test_no_import_circle_in_the_control_package():
-    folder = ROOT / "spacecraft_sim" / "control"
-    graph = {p.stem: _imports(p, "spacecraft_sim.control") for p in folder.glob("*.py")}
-    seen: dict[str, int] = {}
+def _import_graph(modules: dict[str, Path]) -> dict[str, set[str]]:
+    """Module -> the modules of the two packages it imports anywhere in it: function-level (lazy)
+    imports count too (``ast.walk``), as they run too.  ``from a import b`` imports ``a.b`` if that is a
+    module, else (as well) the package ``a``; a module's own parent packages are left out (importing
+    ``a.b.c`` runs ``a.b`` first, whatever ``a.b`` imports)."""
+    graph = {}
+    for name, path in modules.items():
+        here = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
+        out: set[str] = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                out |= {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                base = ".".join([*here[: len(here) - node.level + 1], *([node.module] if node.module else [])]
+                                ) if node.level else node.module or ""
+                out |= {base, *(f"{base}.{a.name}" for a in node.names)}
+        graph[name] = {m for m in out if m in modules and m != name and not name.startswith(m + ".")}
+    return graph
 
-    def visit(m: str, trail: tuple[str, ...]) -> None:
-        assert m not in trail, "import circle: " + " -> ".join((*trail, m))
-        if seen.get(m):
-            return
-        for n in sorted(graph.get(m, ())):
-            if n in graph:
-                visit(n, (*trail, m))
-        seen[m] = 1
+
+def _circle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One import circle of ``graph`` (its modules, the first repeated at the end), or None."""
+    state: dict[str, str] = {}
+    trail: list[str] = []
+
+    def visit(m: str) -> list[str] | None:
+        state[m] = "open"
+        trail.append(m)
+        for n in sorted(graph[m]):
+            if state.get(n) == "open":
+                return [*trail[trail.index(n):], n]
+            if n not in state and (found := visit(n)):
+                return found
+        trail.pop()
+        state[m] = "done"
+        return None
 
     for m in sorted(graph):
-        visit(m, ())
-    assert "closed_loop" in graph["from_scenario"]  # the one direction left
+        if m not in state and (found := visit(m)):
+            return found
+    return None
+
+
+def test_no_import_circle_in_either_package():
+    """No circle among every module of ``spacecraft_sim`` and of ``nodes/`` (``spacecraft_sim_nodes``),
+    counting function-level imports: each module's job sits on the ones below it."""
+    graph = _import_graph(_modules())
+    circle = _circle(graph)
+    assert circle is None, "import circle (function-level imports count): " + " -> ".join(circle or ())
+    # the walker sees what it must: function-level imports, relative and absolute, and both packages
+    assert "spacecraft_sim.control.from_scenario" in graph["spacecraft_sim.simulate"]  # lazy, relative
+    assert "spacecraft_sim_nodes.graph_tether" in graph["spacecraft_sim_nodes.graph"]  # lazy dispatch
+    assert "spacecraft_sim.contract" in graph["spacecraft_sim_nodes.graph"]  # absolute, across packages
+    assert _circle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == ["a", "b", "c", "a"]
+
+
+def test_the_contract_is_light():
+    """Importing the contract loads nothing but the standard library (``spacecraft_sim`` itself aside)."""
+    code = ("import sys; before = set(sys.modules); import spacecraft_sim.contract; "
+            "print(' '.join(sorted(m for m in set(sys.modules) - before)))")
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert "spacecraft_sim.contract" in loaded
+    tops = {m.split(".")[0] for m in loaded}
+    assert tops - set(sys.stdlib_module_names) == {"spacecraft_sim"}
+    assert [m for m in loaded if m.startswith("spacecraft_sim.")] == ["spacecraft_sim.contract"]
