@@ -13,13 +13,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-from spacecraft_sim.initial import orbit_elements
 from spacecraft_sim.orbit import elements_to_state
 from spacecraft_sim.scenario import Scenario
 from spacecraft_sim.schema import node_params
 from spacecraft_sim.sensors.registry import steps_between_samples
 
-from .graph import NodeSpec
+from .node_spec import NodeSpec
 
 EXTERNAL_CONTROLLER = "external_controller"
 """Node name of the external controller's params file (the example's node name)."""
@@ -32,7 +31,7 @@ def external_controller_params(scenario: Scenario) -> dict[str, Any]:
         from .graph_agena import external_controller_params as agena_params
 
         return agena_params(scenario)  # type: ignore[arg-type]
-    el = orbit_elements(scenario.orbit)
+    el = scenario.orbit.elements()
     mu = scenario.orbit.gravitational_parameter
     r, v = elements_to_state(el, mu)
     normal = np.cross(r, v)
