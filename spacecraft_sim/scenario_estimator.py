@@ -33,6 +33,7 @@ SUBSETS: dict[str, tuple[str, ...]] = {
 """The torque subsets of the issue and of seed 000's Table 3 (the estimator's vehicle model,
 :mod:`spacecraft_sim.determination.model`, reads them from here)."""
 PARAMETERS = ("eddy_k", "residual_moment")
+"""Coefficients the estimator can estimate: ``eddy_k`` (1 state, sphere model), ``residual_moment`` (3)."""
 
 
 def torque_subset(text: str) -> tuple[str, ...]:

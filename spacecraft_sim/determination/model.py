@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from .. import quaternion as quat
 from ..environment import HalfStepEnvironment, environment_model
 from ..scenario import Scenario
+from ..scenario_estimator import PARAMETERS
 from ..scenario_estimator import SOURCES as ALL_SOURCES
 from ..torques import build_source, source_params
 from ..torques.eddy_current import eddy_sphere_torque
@@ -46,10 +47,6 @@ from ..torques.residual_magnetic import residual_magnetic_torque, sunlit
 from ..window import EnvRows, env_rows, rk4_window, stage_grid
 
 Array = NDArray[np.float64]
-
-PARAMETERS = ("eddy_k", "residual_moment")
-"""Coefficients the model can estimate: ``eddy_k`` (1 state, sphere model), ``residual_moment`` (3)."""
-
 
 @njit(cache=True)
 def _skew(v: Array) -> Array:  # pragma: no cover
