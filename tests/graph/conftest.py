@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.support.scenario_edit import set_fields
+
 ROOT = Path(__file__).resolve().parents[2]
 ARRS = ROOT / "scenarios" / "arrs.yaml"
 
@@ -34,12 +36,7 @@ def short_scenario(tmp_path: Path, duration: str = "20 s", **changes) -> Path:
         # interrupted mid-way (the windowed exchange has tests/graph/test_windowed.py).
         d.setdefault("plant", {})["exchange"] = "held"
         d["step"] = "0.1 s"
-    for dotted, value in changes.items():
-        node = d
-        keys = dotted.split("__")
-        for k in keys[:-1]:
-            node = node.setdefault(k, {})
-        node[keys[-1]] = value
+    set_fields(d, changes)
     p = tmp_path / "scenario.yaml"
     p.write_text(yaml.safe_dump(d))
     return p

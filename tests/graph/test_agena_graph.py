@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +20,7 @@ import yaml
 from spacecraft_sim.agena.simulate import simulate_agena
 from spacecraft_sim.analysis import agena as report
 from spacecraft_sim.scenario import load
+from tests.support.scenario_edit import run_beside, set_fields
 
 from .conftest import ROOT, cli, read_bag
 
@@ -31,12 +30,7 @@ TYPICAL_500 = ROOT / "scenarios" / "agena_typical_500nmi.yaml"
 def _scenario(tmp_path: Path, name: str = "agena.yaml", source: Path = TYPICAL_500, **changes) -> Path:
     d = yaml.safe_load(source.read_text())
     d["step"] = "10 s"
-    for dotted, value in changes.items():
-        node = d
-        keys = dotted.split("__")
-        for k in keys[:-1]:
-            node = node.setdefault(k, {})
-        node[keys[-1]] = value
+    set_fields(d, changes)
     p = tmp_path / name
     p.write_text(yaml.safe_dump(d))
     return p
@@ -173,21 +167,10 @@ def test_external_controller_closes_the_loop(tmp_path):
     bag = tmp_path / "bag"
     domain = 173
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    runner = subprocess.Popen(
-        [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(path), "--bag", str(bag),
-         "--controller", "external", "--domain-id", str(domain), "--no-progress"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    external = subprocess.Popen(
-        [sys.executable, "-m", "spacecraft_sim_nodes.cli", "node", "controller_agena", "--ros-args",
-         "-p", f"scenario:={path}"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        out, err = runner.communicate(timeout=120)
-    finally:
-        external.terminate()
-        external.wait(timeout=30)
-        if runner.poll() is None:
-            runner.kill()
-    assert runner.returncode == 0, out + err
+    res = run_beside(["run", str(path), "--bag", str(bag), "--controller", "external", "--domain-id", str(domain),
+                      "--no-progress"], ["node", "controller_agena", "--ros-args", "-p", f"scenario:={path}"], env)
+    out, err = res.stdout, res.stderr
+    assert res.returncode == 0, out + err
     assert "/control/gimbal_torque and /control/dipole" in err
     assert "(from a node outside the run)" in out
     s = load(path)

@@ -5,8 +5,6 @@ loop to the bit, and each report run from the bag."""
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -16,6 +14,7 @@ from spacecraft_sim.analysis import seed001
 from spacecraft_sim.constants import DEG
 from spacecraft_sim.simulate import simulate
 from spacecraft_sim.tether_plant import simulate_tether
+from tests.support.scenario_edit import run_beside
 
 from .conftest import ROOT, cli, read_bag, recorded_states
 
@@ -89,22 +88,11 @@ def test_tether_external_controller_in_the_multi_layout(tmp_path):
     bag = tmp_path / "bag"
     domain = 171
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    runner = subprocess.Popen(
-        [sys.executable, "-m", "spacecraft_sim_nodes.cli", "run", str(TETHER), "--bag", str(bag), "--duration", "300",
-         "--layout", "multi", "--controller", "external", "--domain-id", str(domain), "--no-progress"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-    )
-    external = subprocess.Popen(
-        [sys.executable, "-m", "spacecraft_sim_nodes.cli", "node", "controller_tether", "--ros-args",
-         "-p", f"scenario:={TETHER}"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        out, err = runner.communicate(timeout=120)
-    finally:
-        external.terminate()
-        external.wait(timeout=30)
-        if runner.poll() is None:
-            runner.kill()
-    assert runner.returncode == 0, out + err
+    res = run_beside(["run", str(TETHER), "--bag", str(bag), "--duration", "300", "--layout", "multi", "--controller",
+                      "external", "--domain-id", str(domain), "--no-progress"],
+                     ["node", "controller_tether", "--ros-args", "-p", f"scenario:={TETHER}"], env)
+    out, err = res.stdout, res.stderr
+    assert res.returncode == 0, out + err
     assert "/control/tension" in err  # the wait names the tether's command topic
     assert "(from a node outside the run)" in out
     data = read_bag(bag)

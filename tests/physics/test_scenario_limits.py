@@ -17,6 +17,7 @@ from spacecraft_sim import scenario as sc
 from spacecraft_sim import scenario_limits as limits
 from spacecraft_sim.constants import R_EARTH
 from spacecraft_sim.simulate import simulate
+from tests.support.scenario_edit import set_fields
 
 ROOT = Path(__file__).resolve().parents[2]
 ARRS = ROOT / "scenarios" / "arrs.yaml"
@@ -29,12 +30,7 @@ def _arrs(**changes):
     d.update(duration="2 s", step="0.1 s")
     d.pop("integration_step", None)
     d["plant"] = {"exchange": "held"}
-    for dotted, value in changes.items():
-        node = d
-        keys = dotted.split("__")
-        for k in keys[:-1]:
-            node = node.setdefault(k, {})
-        node[keys[-1]] = value
+    set_fields(d, changes)
     return d
 
 
