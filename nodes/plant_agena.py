@@ -78,16 +78,10 @@ class AgenaPlantNode(PlantBase):
         return {}  # the rigid-body summary (spin axis, rpm) does not apply; agena-report reads the bag
 
     def waiting_for(self) -> list[str]:
-        missing = []
-        for pub, n, what in ((self.clock_pub, self.min_clock_subs, contract.CLOCK),
-                             (self.attitude_pub, self.min_attitude_subs, contract.ORBIT_ATTITUDE),
-                             (self.gimbal_pub, self.min_gimbal_subs, contract.GIMBALS)):
-            have = pub.get_subscription_count()
-            if have < n:
-                missing.append(f"{n - have} more subscriber(s) to {what}")
-        for source, sub in self.torque_subs.items():
-            if sub.get_publisher_count() < 1:
-                missing.append(f"a publisher of {contract.torque(source)} (node torque_{source})")
+        missing = [*self.fewer_subscribers(self.clock_pub, self.min_clock_subs, contract.CLOCK),
+                   *self.fewer_subscribers(self.attitude_pub, self.min_attitude_subs, contract.ORBIT_ATTITUDE),
+                   *self.fewer_subscribers(self.gimbal_pub, self.min_gimbal_subs, contract.GIMBALS),
+                   *self.silent_torques(self.torque_subs, contract.torque)]
         if self.wait_for_controller and self.command_sub.get_publisher_count() < 1:
             missing.append(f"a publisher of {contract.GIMBAL_TORQUE_COMMAND} (node controller)")
         return missing

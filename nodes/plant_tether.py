@@ -56,9 +56,7 @@ class TetherPlantNode(PlantBase):
         missing = []
         if self.clock_pub.get_subscription_count() < self.min_clock_subs:
             missing.append(f"a subscriber to {contract.CLOCK} (the recorder)")
-        n = self.state_pub.get_subscription_count()
-        if n < self.min_state_subs:
-            missing.append(f"{self.min_state_subs - n} more subscriber(s) to {contract.TETHER_STATE}")
+        missing += self.fewer_subscribers(self.state_pub, self.min_state_subs, contract.TETHER_STATE)
         if self.wait_for_controller and self.command_sub.get_publisher_count() < 1:
             missing.append(f"a publisher of {contract.TENSION_COMMAND} (node controller)")
         return missing
