@@ -239,9 +239,10 @@ def Items(lo: int, hi: int) -> Any:
 
 def _key(key: object) -> str:
     key = str(key)
-    if len(key) > 40 or not key.isprintable() or key.startswith("["):
-        # one line: control characters escaped, long keys shortened; a key that starts like a list
-        # index ("[0]") quoted, so that _join reads it as a key, not as an index below the path
+    if len(key) > 40 or not key.isprintable() or key.startswith("[") or "." in key or key != key.strip() or not key:
+        # one line: control characters escaped, long keys shortened; a key that would read as
+        # something else in the path quoted: one that starts like a list index ("[0]"), holds a
+        # level separator ("a.b"), is empty or has spaces at its ends
         key = show(key)
     return key
 

@@ -147,6 +147,20 @@ def test_validator_never_crashes_on_generated_input(path, value):
         assert exc.path == "" or exc.path.split(".")[0] in d or exc.path in ("step", "integration_step")
 
 
+@pytest.mark.parametrize("key,path", [("~cylinder", "recorder.~cylinder"), ("~model", "recorder.~model"),
+                                      ("[0]", "recorder.'[0]'"), ("a.b", "recorder.'a.b'"), ("", "recorder.''"),
+                                      (" x", "recorder.' x'")])
+def test_an_unknown_key_is_named_as_written(key, path):
+    """A user's key is named in the error's field path as written, quoted where it would read as
+    something else (a list index, a level below, nothing), and kept where it looks like the tags of
+    the surfaces' tagged unions (written ``~name``, left out of the path)."""
+    d = mutate("recorder", {key: 1})
+    with pytest.raises(sc.ScenarioError) as info:
+        sc.from_dict(d)
+    assert info.value.path == path
+    assert "unknown key" in info.value.message
+
+
 def _readme_rows():
     """The rows of the README's "Bad scenarios" table: (field, value as written, error)."""
     text = (ROOT / "README.md").read_text()
