@@ -32,7 +32,8 @@ def _theta_series_independent(bag):
 
 @pytest.mark.ros
 def test_campaign_report_matches_an_independent_decoding(tmp_path):
-    path = short_scenario(tmp_path, "5 min")
+    # the ARRS scenario's own windowed exchange (60 s windows of 0.1 s RK4 steps, every step recorded)
+    path = short_scenario(tmp_path, "5 min", plant__exchange="stages")
     out = tmp_path / "report"
     res = cli("deviations", str(path), "--out", str(out), "--jobs", "2", "--no-progress", timeout=600)
     assert res.returncode == 0, res.stderr + res.stdout
