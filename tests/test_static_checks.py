@@ -9,13 +9,19 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _require(module: str) -> None:
+    """The checker is part of the test extra (README's install): missing, the check fails, never skips."""
+    import importlib.util
+
+    assert importlib.util.find_spec(module) is not None, (
+        f"{module} is not installed: pip install -e '.[test]' (the static checks are part of the suite)")
+
+
 def test_mypy_strict_is_clean(tmp_path):
-    pytest.importorskip("mypy")
+    _require("mypy")
     res = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "cache")],
                          cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stdout + res.stderr
@@ -25,7 +31,7 @@ def test_mypy_strict_is_clean(tmp_path):
 def test_ruff_is_clean():
     """``ruff check .`` from the repository root finds nothing (the rules and the line length are
     pyproject.toml's); on a failure the message is ruff's own list of findings."""
-    pytest.importorskip("ruff")
+    _require("ruff")
     res = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", "--output-format", "concise", "."],
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stdout + res.stderr
