@@ -305,9 +305,6 @@ class Section(BaseModel):
     def to_plain(self) -> dict[str, Any]:
         """The section as a plain SI mapping (nested sections too; a named section: the names given,
         in the order given): what a node parameter or a JSON text is made of."""
-        if self.named:
-            keys = [*self._order, *(k for k in type(self).model_fields if k not in self._order)]
-            return {k: as_plain(getattr(self, k)) for k in keys if getattr(self, k) is not None}
         return {key: as_plain(getattr(self, key)) for key in type(self).model_fields}
 
 
@@ -331,9 +328,6 @@ class NamedSection(Section):
     def __len__(self) -> int:
         return len(self.given())
 
-    def names(self) -> list[str]:
-        return list(self.given())
-
     def items(self) -> ItemsView[str, Section]:
         return self.given().items()
 
@@ -345,6 +339,9 @@ class NamedSection(Section):
 
     def get(self, name: str, default: Section | None = None) -> Section | None:
         return self.given().get(name, default)
+
+    def to_plain(self) -> dict[str, Any]:
+        return {k: as_plain(v) for k, v in self.given().items()}
 
 
 def _same(a: Any, b: Any) -> bool:
