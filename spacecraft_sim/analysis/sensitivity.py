@@ -17,7 +17,7 @@ import numpy as np
 from ..constants import ARCSEC, FT_LBF
 from ..scenario import Scenario
 from ..simulate import simulate
-from ..surfaces.section import BuiltinArrs
+from ..surfaces.section import BuiltinArrs, surfaces_mapping
 from .deviations import deviations, in_convention
 
 
@@ -105,8 +105,7 @@ def _with_surfaces(scenario: Scenario, **arrs: float) -> Scenario:
     current = scenario.spacecraft.surfaces
     if current is not None and not isinstance(current, BuiltinArrs):
         raise ValueError("the fits are of the built-in ARRS surfaces (spacecraft.surfaces: arrs)")
-    given = current.to_plain() if current is not None else {"builtin": "arrs"}
-    spec = {**given, **{k: float(v) for k, v in arrs.items()}}
+    spec = {**surfaces_mapping(current), **{k: float(v) for k, v in arrs.items()}}
     return scenario.with_overrides(spacecraft={**scenario.raw["spacecraft"], "surfaces": spec})
 
 

@@ -56,4 +56,10 @@ Surfaces = Annotated[
 surface model."""
 
 
-__all__ = ["BuiltinArrs", "Surfaces"]
+def surfaces_mapping(surfaces: BuiltinArrs | SurfaceSpec | None) -> dict[str, Any]:
+    """A scenario's ``spacecraft.surfaces`` as a plain SI mapping (JSON-ready: what the pressure-torque
+    nodes are given); none given: the built-in ARRS."""
+    return surfaces.to_plain() if surfaces is not None else {"builtin": "arrs"}
+
+
+__all__ = ["BuiltinArrs", "Surfaces", "surfaces_mapping"]

@@ -284,8 +284,9 @@ def source_params(name: str, scenario: Any) -> dict[str, Any]:
     if name in ("solar_pressure", "aerodynamic"):
         import json
 
-        spec = scenario.spacecraft.surfaces
-        surfaces = spec.to_plain() if spec is not None else {"builtin": "arrs"}
+        from ..surfaces.section import surfaces_mapping
+
+        surfaces = surfaces_mapping(scenario.spacecraft.surfaces)
         if not out.pop("windmill", True):  # the built-in ARRS without its panel twist (seed 000's disk)
             surfaces = {k: v for k, v in surfaces.items() if k != "panel_cant"}
         out["surfaces_json"] = json.dumps(surfaces)
