@@ -119,12 +119,11 @@ def run_compensation(craft: Craft, *, orbits: int = 30, step: float = 10.0, nois
     est = identify(runner, tel.channels(), p0, dp, noise_std=noise_std)
     p_hat = est.p_full
     _, x_model_end = runner.run(p_hat[None, :])
-    t_pred = t_w + n1 * step + sample_interval * np.arange(horizon_orbits * per_orbit + 1)
     t_on = t_w + n1 * step
+    t_pred = t_on + sample_interval * np.arange(horizon_orbits * per_orbit + 1)
     switch_on = SwitchOn(t_on, ramp_orbits * period, shaping, period)
-    shaped = ramp_orbits > 0 or shaping > 0
-    predictor = ModelRunner(craft, env, x_model_end[0], t_pred, step=step, t_start=t_on,
-                            switch_on=switch_on if shaped else None)
+    shaped = switch_on if switch_on.shaped else None
+    predictor = ModelRunner(craft, env, x_model_end[0], t_pred, step=step, t_start=t_on, switch_on=shaped)
     theta, _ = compensating_moments(predictor, p_hat[:6], per_orbit=per_orbit, weights=weights, criterion=criterion,
                                     pulse_limit=shaping_limit)
     delta_m = theta[0:3]
@@ -132,8 +131,8 @@ def run_compensation(craft: Craft, *, orbits: int = 30, step: float = 10.0, nois
     rest = n_total - n1
     x_both = np.stack([xs1[-1], xs1[-1]])
     both = EnvironmentTorque(craft, env, compensating_moment=np.stack([np.zeros_like(theta), theta]),
-                             switch_on=switch_on if shaped else None)
-    ts2, xs2 = plant.propagate(t_w + n1 * step, x_both, step, rest, both)
+                             switch_on=shaped)
+    ts2, xs2 = plant.propagate(t_on, x_both, step, rest, both)
     t = np.concatenate([ts1, ts2[1:]]) - t_w
     base = _history(plant, np.concatenate([xs1, xs2[1:, 0]]))
     compd = _history(plant, np.concatenate([xs1, xs2[1:, 1]]))

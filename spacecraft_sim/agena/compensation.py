@@ -125,9 +125,8 @@ class CompensationController:
         t_pred = t[-1] + interval * np.arange(c.horizon_orbits * self.per_orbit + 1)
         t_on = float(t[-1])
         self.switch_on = SwitchOn(t_on, self.ramp, self.pulses, s.period)
-        shaped = self.ramp > 0 or self.pulses > 0
         predictor = ModelRunner(s.craft, env, x_end[0], t_pred, step=model_step, t_start=t_on,
-                                switch_on=self.switch_on if shaped else None)
+                                switch_on=self.switch_on if self.switch_on.shaped else None)
         theta, _ = compensating_moments(predictor, p_hat[:6], per_orbit=self.per_orbit, weights=c.weights,
                                         criterion=c.criterion,
                                         pulse_limit=c.shaping_limit)

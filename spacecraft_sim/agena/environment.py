@@ -232,6 +232,12 @@ class SwitchOn:
     def size(self) -> int:
         return 3 + 3 * self.pulses
 
+    @property
+    def shaped(self) -> bool:
+        """Whether the moment comes on other than as a step at ``t_on`` (a ramp, or pulses): a run from
+        ``t_on`` on needs the switch-on only then (a step is the constant moment)."""
+        return self.ramp > 0.0 or self.pulses > 0
+
     def basis(self, t: float) -> Array:
         """``(3, size)``: the moment at ``t`` is ``basis(t) @ theta``."""
         g = np.zeros((3, self.size))
