@@ -134,8 +134,9 @@ class AgenaController(Section):
     """compensation: one orbit of data from data_start (orbits), identify, command; none: zero dipole
     (the baseline); external: a user's node on /control/dipole and /control/gimbal_torque.
     criterion: least_squares (the paper's Eqs. 23-24: least squares of the predicted librations) or
-    constrained (the predicted pitch half peak-to-peak minimised with roll's within +10 % and yaw's
-    not growing; a linear programme on the identified model's responses).  ramp: orbits over which
+    constrained (the predicted pitch half peak-to-peak minimised with roll's within +5 % and yaw's
+    shrinking by 5 %: the issue's +10 % / not growing less a margin for the model's error; a linear
+    programme on the identified model's responses).  ramp: orbits over which
     the moment comes on as a raised cosine, predicted the same way (0: a step at the data orbit's
     end).  shaping: K raised-cosine pulses per axis over the orbit after the command, each within
     +-shaping_limit, chosen with the moment by the constrained criterion so that the switch-on does not
@@ -146,7 +147,7 @@ class AgenaController(Section):
     horizon_orbits: Annotated[int, Int(1, 60)] = 3
     model_step: Annotated[float, Q("s", lo=0.1, hi=600.0)] = 10.0
     weights: Annotated[np.ndarray, Arr("", (3,), limit=100.0)] = Field(default_factory=lambda: np.ones(3))
-    # least_squares: Eqs. 23-24 (the paper); constrained: pitch half p-p minimised, roll <= +10 %, yaw not growing
+    # least_squares: Eqs. 23-24 (the paper); constrained: pitch half p-p minimised, roll <= +5 %, yaw <= -5 %
     criterion: Annotated[Literal["least_squares", "constrained"], CHOICE] = "least_squares"
     ramp: Annotated[float, Q("", lo=0.0, hi=10.0)] = 0.0  # orbits: raised-cosine switch-on (0: a step)
     shaping: Annotated[int, Int(0, 12)] = 0  # pulses per axis over the orbit after the command (constrained only)

@@ -12,8 +12,9 @@
   predicted standard error exceeds a bound are reported unobservable (value None) and held.
 * :func:`compensating_moments` -- Eqs. (23)-(24) with the sign of the solution made explicit:
   ``alpha = -(X^T X)^-1 X^T x_n`` (``criterion="least_squares"``, the paper's); or, on the same
-  predicted responses, pitch's half peak-to-peak minimised with roll's kept within +10 % and yaw's
-  not growing (``criterion="constrained"``: a linear programme, :func:`constrained_moment`).
+  predicted responses, pitch's half peak-to-peak minimised with roll's kept within :data:`ROLL_GROWTH`
+  and yaw's within :data:`YAW_GROWTH` of their values without compensation (``criterion="constrained"``:
+  a linear programme, :func:`constrained_moment`).
 All derivations and checks: ``docs/agena_equations.md``.
 """
 
